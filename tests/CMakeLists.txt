@@ -1,0 +1,56 @@
+# One GoogleTest executable per tests/test_*.cpp (output: ${CMAKE_BINARY_DIR}/bin).
+#   test_bridge_*.cpp  -> also linked to ale_engine_bridge (Simbody), label "bridge"
+#   test_render_*.cpp  -> also linked to ale_render (OSMesa/PNG),     label "render"
+#   test_stress_*.cpp  -> every test labelled "stress"
+#   otherwise                                                          label "unit"
+# Individual tests whose full name contains "Stress"/"stress" are labelled
+# "stress" too.  scripts/test.sh runs `ctest -LE stress`; run them with
+# `ctest --test-dir build -L stress`.
+# Test sources are compiled WITHOUT NDEBUG (asserts on; Simbody-safe).
+include(GoogleTest)
+
+get_filename_component(_ale_shared "${ALE_SHARED_DIR}" ABSOLUTE BASE_DIR "${CMAKE_SOURCE_DIR}")
+set(ALE_REFERENCE_DIR "${_ale_shared}/reference")
+if(NOT IS_DIRECTORY "${ALE_REFERENCE_DIR}")
+  message(WARNING "ALE_REFERENCE_DIR=${ALE_REFERENCE_DIR} does not exist; "
+                  "reference-data tests will not find their files (set -DALE_SHARED_DIR=...)")
+endif()
+message(STATUS "ale_ancf tests: ALE_REFERENCE_DIR=${ALE_REFERENCE_DIR}")
+
+set(ALE_TEST_TIMEOUT 900 CACHE STRING "ctest timeout (s) per non-stress test")
+
+file(GLOB ALE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(_src IN LISTS ALE_TEST_SOURCES)
+  get_filename_component(_name "${_src}" NAME_WE)
+  add_executable(${_name} "${_src}")
+  target_link_libraries(${_name} PRIVATE GTest::gtest_main ale_plugin)
+  target_compile_definitions(${_name} PRIVATE
+    ALE_REFERENCE_DIR="${ALE_REFERENCE_DIR}"
+    ALE_SHARED_DIR="${_ale_shared}"
+    ALE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  ale_warnings(${_name})
+
+  set(_label unit)
+  if(_name MATCHES "^test_bridge_")
+    target_link_libraries(${_name} PRIVATE ale_engine_bridge)
+    set(_label bridge)
+  elseif(_name MATCHES "^test_render_")
+    target_link_libraries(${_name} PRIVATE ale_render)
+    set(_label render)
+  endif()
+
+  if(_name MATCHES "^test_stress_")
+    gtest_discover_tests(${_name}
+      DISCOVERY_TIMEOUT 60
+      PROPERTIES LABELS stress)
+  else()
+    gtest_discover_tests(${_name}
+      DISCOVERY_TIMEOUT 60
+      TEST_FILTER "-*Stress*:*stress*"
+      PROPERTIES LABELS ${_label} TIMEOUT ${ALE_TEST_TIMEOUT})
+    gtest_discover_tests(${_name}
+      DISCOVERY_TIMEOUT 60
+      TEST_FILTER "*Stress*:*stress*"
+      PROPERTIES LABELS stress)
+  endif()
+endforeach()

@@ -1,0 +1,603 @@
+// Fixed-length (conventional ANCF, 96 coordinates) path of SolidElement (element.hpp):
+// peer data (Project Chrono ChElementHexaANCF_3843), rigid motion, energy/force/tangent
+// consistency, compact mass, analytic uniform stretch, quadrature convergence, no heap use.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <new>
+#include <random>
+
+#include <Eigen/Dense>
+
+#include "ale/element.hpp"
+#include "ale/shape_functions.hpp"
+#include "ale_test_util.hpp"
+
+// ---------------------------------------------------------------------------------------------
+// Allocation counting: global operator new/delete are replaced here, and malloc & co. are
+// interposed (Eigen's dynamic matrices allocate with malloc, not operator new).
+// ---------------------------------------------------------------------------------------------
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_new_calls{0};
+std::atomic<long> g_malloc_calls{0};
+}  // namespace
+
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void __libc_free(void*);
+void* __libc_memalign(size_t, size_t);
+
+void* malloc(size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_malloc_calls;
+  return __libc_malloc(n);
+}
+void* calloc(size_t n, size_t s) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_malloc_calls;
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_malloc_calls;
+  return __libc_realloc(p, n);
+}
+void free(void* p) { __libc_free(p); }
+void* aligned_alloc(size_t al, size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_malloc_calls;
+  return __libc_memalign(al, n);
+}
+void* memalign(size_t al, size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_malloc_calls;
+  return __libc_memalign(al, n);
+}
+int posix_memalign(void** p, size_t al, size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_malloc_calls;
+  *p = __libc_memalign(al, n);
+  return *p ? 0 : 12 /*ENOMEM*/;
+}
+}
+
+namespace {
+void* CountedNew(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_new_calls;
+  void* p = __libc_malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+void* CountedNewAligned(std::size_t n, std::align_val_t al) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_new_calls;
+  void* p = __libc_memalign(static_cast<size_t>(al), n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return CountedNew(n); }
+void* operator new[](std::size_t n) { return CountedNew(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try { return CountedNew(n); } catch (...) { return nullptr; }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  try { return CountedNew(n); } catch (...) { return nullptr; }
+}
+void* operator new(std::size_t n, std::align_val_t al) { return CountedNewAligned(n, al); }
+void* operator new[](std::size_t n, std::align_val_t al) { return CountedNewAligned(n, al); }
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete[](void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+
+namespace {
+
+using ale::Mat3x32;
+using ale::Mat96;
+using ale::Vec96;
+using ale_test::MaxAbs;
+using ale_test::RelDiff;
+
+const ale::Material kSteel{210e9, 0.3, 7850.0};
+
+std::unique_ptr<Mat96> NewMat96() { return std::make_unique<Mat96>(Mat96::Zero()); }
+
+ale::SolidElement MakeElement(double a, double b, int quadrature, double damping = 0.0,
+                              const ale::Material& m = kSteel) {
+  ale::ElementOptions o;
+  o.quadrature = quadrature;
+  o.stiffness_damping = damping;
+  return ale::SolidElement(a, b, m, o);
+}
+
+// Peer state: unit cube, slopes = identity; node B (index 1) position z += 0.001 if `disp`.
+Mat3x32 PeerState(bool disp) {
+  Mat3x32 e = ale_test::BoxNodalVectors(1, 1, 1);
+  if (disp) e(2, 4 * 1) = 0.001;
+  return e;
+}
+Mat3x32 PeerVelocity(bool vel) {
+  Mat3x32 v = Mat3x32::Zero();
+  if (vel) v(2, 4 * 1) = 0.001;
+  return v;
+}
+
+Vec96 Flat(const Mat3x32& e) { return Eigen::Map<const Vec96>(e.data()); }
+Mat3x32 Unflat(const Vec96& v) { return Eigen::Map<const Mat3x32>(v.data()); }
+
+void Report(const std::string& what, double value) {
+  std::cout << "[peer] " << std::left << std::setw(58) << what << " max rel diff = " << std::scientific
+            << std::setprecision(3) << value << std::defaultfloat << "\n";
+  ::testing::Test::RecordProperty(what, std::to_string(value));
+}
+
+// Deformed non-cubic state used by the consistency tests.
+constexpr double kA = 0.7, kB = 0.3, kC = 1.3;
+Mat3x32 RandomState(double amp, unsigned seed) {
+  std::mt19937 rng(seed);
+  Mat3x32 e = ale_test::BoxNodalVectors(kA, kB, kC);
+  ale_test::Perturb(&e, amp, kC, &rng);
+  return e;
+}
+
+// Independent strain energy: own Gauss rule, deformation gradient from EvaluateShape.
+double IndependentEnergy(double a, double b, double c, const ale::Material& m, const Mat3x32& e, int n) {
+  const ale_test::Rule g = ale_test::IndependentGauss(n);
+  double U = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        const auto sh = ale::EvaluateShape(a, b, 0.0, c, a * (1 + g.x[i]) / 2, b * (1 + g.x[j]) / 2,
+                                           c * (1 + g.x[k]) / 2);
+        const ale::Mat3 F = e * sh.D;
+        U += g.w[i] * g.w[j] * g.w[k] * a * b * c / 8 * ale_test::SvkDensity(F, m.Lambda(), m.Mu());
+      }
+  return U;
+}
+
+}  // namespace
+
+// =============================================================================================
+// Peer data
+// =============================================================================================
+
+TEST(PeerChrono3843, CompactMassMatchesPeer) {
+  const auto el = MakeElement(1, 1, 4);
+  const auto t = el.MakeFixedLength(1.0);
+  const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_MassMatrix.txt", 32, 32);
+  const Eigen::MatrixXd Mc = t->compact_mass();
+  const double d = RelDiff(Mc, ref);
+  Report("compact mass vs MassMatrix.txt", d);
+  EXPECT_LT(d, 1e-12);
+  EXPECT_NEAR(Mc(0, 0), 394.784391534388, 1e-9);
+  EXPECT_NEAR(Mc(0, 1), 50.0489417989414, 1e-9);
+  EXPECT_NEAR(Mc(1, 1), 8.30687830687825, 1e-9);
+}
+
+TEST(PeerChrono3843, GravityMatchesPeer) {
+  const auto el = MakeElement(1, 1, 4);
+  const auto t = el.MakeFixedLength(1.0);
+  const ale::Vec3 g(0, 0, -9.80665);
+  Vec96 Q;
+  for (int A = 0; A < 32; ++A)
+    for (int i = 0; i < 3; ++i) Q(3 * A + i) = g(i) * t->mass_moment()(A);
+  const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_Grav.txt", 96, 1);
+  const double d = RelDiff(Q, ref);
+  Report("gravity g (x) mass_moment vs Grav.txt", d);
+  EXPECT_LT(d, 1e-12);
+  EXPECT_NEAR(Q(2), -9622.77531249993, 1e-8);
+}
+
+TEST(PeerChrono3843, InternalForceSmallDisplacementMatchesPeer) {
+  const auto el = MakeElement(1, 1, 4);
+  const auto t = el.MakeFixedLength(1.0);
+  Vec96 f;
+  el.CalcElasticForce(*t, PeerState(true), nullptr, &f);
+  const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_IntFrcSmallDispNoVel.txt", 96, 1);
+  const double d = RelDiff(Eigen::MatrixXd(-f), ref);  // peer Fi = −F^e
+  Report("-F^e vs IntFrcSmallDispNoVel.txt", d);
+  EXPECT_LT(d, 1e-9);
+}
+
+TEST(PeerChrono3843, TangentUndeformedMatchesPeer) {
+  const auto el = MakeElement(1, 1, 4);
+  const auto t = el.MakeFixedLength(1.0);
+  Vec96 f;
+  auto K = NewMat96();
+  el.CalcElasticForceAndTangent(*t, PeerState(false), nullptr, &f, K.get());
+  const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_JacNoDispNoVelNoDamping.txt", 96, 96);
+  const double d = RelDiff(Eigen::MatrixXd(*K), ref);
+  Report("K vs JacNoDispNoVelNoDamping.txt", d);
+  EXPECT_LT(d, 1e-9);
+  EXPECT_NEAR((*K)(0, 0) / 7.075961538e10, 1.0, 1e-9);
+  EXPECT_LT(MaxAbs(f), 1e-12 * MaxAbs(*K));  // undeformed: no force
+}
+
+TEST(PeerChrono3843, TangentSmallDisplacementMatchesPeer) {
+  const auto el = MakeElement(1, 1, 4);
+  const auto t = el.MakeFixedLength(1.0);
+  Vec96 f;
+  auto K = NewMat96();
+  el.CalcElasticForceAndTangent(*t, PeerState(true), nullptr, &f, K.get());
+  const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_JacSmallDispNoVelNoDamping.txt", 96, 96);
+  const double d = RelDiff(Eigen::MatrixXd(*K), ref);
+  Report("K vs JacSmallDispNoVelNoDamping.txt", d);
+  EXPECT_LT(d, 1e-9);
+}
+
+TEST(PeerChrono3843, DampedForceSmallVelocityMatchesPeer) {
+  const auto el = MakeElement(1, 1, 4, 0.01);
+  const auto t = el.MakeFixedLength(1.0);
+  const Mat3x32 v = PeerVelocity(true);
+  Vec96 f;
+  el.CalcElasticForce(*t, PeerState(false), &v, &f);
+  const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_IntFrcNoDispSmallVel.txt", 96, 1);
+  const double d = RelDiff(Eigen::MatrixXd(-f), ref);
+  Report("-F^e (damped) vs IntFrcNoDispSmallVel.txt", d);
+  EXPECT_LT(d, 1e-9);
+}
+
+class PeerDampedJacobian : public ::testing::TestWithParam<std::tuple<const char*, bool, bool>> {};
+
+TEST_P(PeerDampedJacobian, KAndRMatchPeer) {
+  const auto [file, disp, vel] = GetParam();
+  const auto el = MakeElement(1, 1, 4, 0.01);
+  const auto t = el.MakeFixedLength(1.0);
+  const Mat3x32 v = PeerVelocity(vel);
+  Vec96 f;
+  auto K = NewMat96();
+  auto R = NewMat96();
+  el.CalcElasticForceAndTangent(*t, PeerState(disp), &v, &f, K.get(), R.get());
+  const Eigen::MatrixXd ref = ale_test::ReadMatrix(file, 192, 96);
+  const double dK = RelDiff(Eigen::MatrixXd(*K), Eigen::MatrixXd(ref.topRows(96)));
+  const double dR = RelDiff(Eigen::MatrixXd(*R), Eigen::MatrixXd(ref.bottomRows(96)));
+  Report(std::string("K vs ") + file, dK);
+  Report(std::string("R vs ") + file, dR);
+  EXPECT_LT(dK, 1e-9);
+  EXPECT_LT(dR, 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Files, PeerDampedJacobian,
+    ::testing::Values(std::make_tuple("UT_ANCFBrick_3843_JacNoDispNoVelWithDamping.txt", false, false),
+                      std::make_tuple("UT_ANCFBrick_3843_JacSmallDispNoVelWithDamping.txt", true, false),
+                      std::make_tuple("UT_ANCFBrick_3843_JacNoDispSmallVelWithDamping.txt", false, true)));
+
+// =============================================================================================
+// Rigid motion
+// =============================================================================================
+
+TEST(ElasticForce, ZeroStrainAndForceUnderLargeRigidMotion) {
+  std::mt19937 rng(2024);
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  for (int trial = 0; trial < 3; ++trial) {
+    const ale::Mat3 R = ale_test::RandomRotation(&rng);
+    std::uniform_real_distribution<double> u(-10, 10);
+    const ale::Vec3 d(u(rng), u(rng), u(rng));
+    const Mat3x32 e = ale_test::AffineNodalVectors(kA, kB, kC, 0.0, d, R);
+    for (double xi : {-1.0, -0.3, 0.5, 1.0})
+      for (double eta : {-0.7, 0.2, 1.0})
+        for (double zeta : {-1.0, 0.1, 0.9}) {
+          const auto eps = el.CalcGreenStrain(kC, e, xi, eta, zeta);
+          EXPECT_LT(eps.cwiseAbs().maxCoeff(), 1e-13) << "at " << xi << "," << eta << "," << zeta;
+        }
+    Vec96 f;
+    el.CalcElasticForce(*t, e, nullptr, &f);
+    const double scale = kSteel.E * kB * kC;  // stress x largest face area
+    EXPECT_LT(MaxAbs(f), 1e-12 * scale) << "max |F^e| = " << MaxAbs(f);
+    EXPECT_LT(std::abs(el.CalcStrainEnergy(*t, e)), 1e-20 * kSteel.E * kA * kB * kC);
+  }
+}
+
+// =============================================================================================
+// Consistency: energy -> force -> tangent
+// =============================================================================================
+
+TEST(StrainEnergy, MatchesIndependentQuadrature) {
+  const Mat3x32 e = RandomState(0.05, 1);
+  for (int n : {4, 7}) {
+    const auto el = MakeElement(kA, kB, n);
+    const auto t = el.MakeFixedLength(kC);
+    const double U = el.CalcStrainEnergy(*t, e);
+    const double Uref = IndependentEnergy(kA, kB, kC, kSteel, e, n);
+    EXPECT_NEAR(U / Uref, 1.0, 1e-12) << "quadrature " << n;
+  }
+}
+
+TEST(ElasticForce, IsGradientOfStrainEnergy) {
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  const Mat3x32 e = RandomState(0.05, 2);
+  Vec96 f;
+  el.CalcElasticForce(*t, e, nullptr, &f);
+  const Vec96 q = Flat(e);
+  Vec96 fd;
+  for (int j = 0; j < 96; ++j) {
+    const double h = 1e-6 * ((j / 3) % 4 == 0 ? kC : 1.0);
+    Vec96 qp = q, qm = q;
+    qp(j) += h;
+    qm(j) -= h;
+    fd(j) = (el.CalcStrainEnergy(*t, Unflat(qp)) - el.CalcStrainEnergy(*t, Unflat(qm))) / (2 * h);
+  }
+  const double d = RelDiff(f, fd);
+  std::cout << "[fd] F^e vs dU/dq: max rel diff " << d << "\n";
+  EXPECT_LT(d, 1e-6);
+}
+
+TEST(ElasticTangent, EqualsFiniteDifferenceJacobianOfForce) {
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  const Mat3x32 e = RandomState(0.05, 3);
+  Vec96 f;
+  auto K = NewMat96();
+  el.CalcElasticForceAndTangent(*t, e, nullptr, &f, K.get());
+  Vec96 f2;
+  el.CalcElasticForce(*t, e, nullptr, &f2);
+  EXPECT_LT(RelDiff(f, f2), 1e-13) << "force of CalcElasticForceAndTangent != CalcElasticForce";
+  auto fd = NewMat96();
+  const Vec96 q = Flat(e);
+  for (int j = 0; j < 96; ++j) {
+    const double h = 1e-6 * ((j / 3) % 4 == 0 ? kC : 1.0);
+    Vec96 qp = q, qm = q, fp, fm;
+    qp(j) += h;
+    qm(j) -= h;
+    el.CalcElasticForce(*t, Unflat(qp), nullptr, &fp);
+    el.CalcElasticForce(*t, Unflat(qm), nullptr, &fm);
+    fd->col(j) = (fp - fm) / (2 * h);
+  }
+  const double d = RelDiff(*K, *fd);
+  std::cout << "[fd] K vs FD Jacobian of F^e: max rel diff " << d << "\n";
+  EXPECT_LT(d, 1e-6);
+}
+
+TEST(ElasticTangent, IsSymmetricWithoutDamping) {
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  Vec96 f;
+  auto K = NewMat96();
+  el.CalcElasticForceAndTangent(*t, RandomState(0.05, 4), nullptr, &f, K.get());
+  EXPECT_LT(MaxAbs(Mat96(*K - K->transpose())), 1e-12 * MaxAbs(*K));
+}
+
+TEST(DampedElasticForce, TangentsEqualFiniteDifferenceJacobians) {
+  const double beta = 0.01;
+  const auto el = MakeElement(kA, kB, 4, beta);
+  const auto t = el.MakeFixedLength(kC);
+  const Mat3x32 e = RandomState(0.05, 5);
+  std::mt19937 rng(55);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Mat3x32 v;
+  for (int A = 0; A < 32; ++A)
+    for (int i = 0; i < 3; ++i) v(i, A) = u(rng) * (A % 4 == 0 ? 0.5 : 0.3);
+  Vec96 f;
+  auto K = NewMat96();
+  auto R = NewMat96();
+  el.CalcElasticForceAndTangent(*t, e, &v, &f, K.get(), R.get());
+  // damping adds β C Ė: compare with the undamped force
+  Vec96 f0;
+  el.CalcElasticForce(*t, e, nullptr, &f0);
+  EXPECT_GT(RelDiff(f, f0), 1e-6) << "damping has no effect";
+  auto fdK = NewMat96();
+  auto fdR = NewMat96();
+  const Vec96 q = Flat(e), qd = Flat(v);
+  for (int j = 0; j < 96; ++j) {
+    const double h = 1e-6 * ((j / 3) % 4 == 0 ? kC : 1.0);
+    Vec96 qp = q, qm = q, fp, fm;
+    qp(j) += h;
+    qm(j) -= h;
+    const Mat3x32 ep = Unflat(qp), em = Unflat(qm);
+    el.CalcElasticForce(*t, ep, &v, &fp);
+    el.CalcElasticForce(*t, em, &v, &fm);
+    fdK->col(j) = (fp - fm) / (2 * h);
+    Vec96 vp = qd, vm = qd;
+    vp(j) += h;
+    vm(j) -= h;
+    const Mat3x32 Vp = Unflat(vp), Vm = Unflat(vm);
+    el.CalcElasticForce(*t, e, &Vp, &fp);
+    el.CalcElasticForce(*t, e, &Vm, &fm);
+    fdR->col(j) = (fp - fm) / (2 * h);
+  }
+  const double dK = RelDiff(*K, *fdK), dR = RelDiff(*R, *fdR);
+  std::cout << "[fd] damped K vs FD: " << dK << ", R vs FD: " << dR << "\n";
+  EXPECT_LT(dK, 1e-6);
+  EXPECT_LT(dR, 1e-6);
+  EXPECT_LT(MaxAbs(Mat96(*R - R->transpose())), 1e-12 * MaxAbs(*R)) << "R should be symmetric";
+}
+
+// =============================================================================================
+// Compact mass
+// =============================================================================================
+
+TEST(CompactMass, IsSymmetricPositiveDefinite) {
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  const Eigen::MatrixXd Mc = t->compact_mass();
+  EXPECT_LT(MaxAbs(Eigen::MatrixXd(Mc - Mc.transpose())), 1e-15 * MaxAbs(Mc));
+  Eigen::MatrixXd M96 = Eigen::MatrixXd::Zero(96, 96);
+  for (int A = 0; A < 32; ++A)
+    for (int B = 0; B < 32; ++B)
+      for (int i = 0; i < 3; ++i) M96(3 * A + i, 3 * B + i) = Mc(A, B);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(M96);
+  const double lmin = es.eigenvalues().minCoeff(), lmax = es.eigenvalues().maxCoeff();
+  std::cout << "[mass] 96x96 eigenvalues in [" << lmin << ", " << lmax << "], condition " << lmax / lmin << "\n";
+  EXPECT_GT(lmin, 0.0);
+  EXPECT_GT(lmin, 1e-12 * lmax);
+}
+
+TEST(CompactMass, PositionBlockSumsToTotalMass) {
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  double s = 0.0, m0 = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    m0 += t->mass_moment()(4 * i);
+    for (int j = 0; j < 8; ++j) s += t->compact_mass()(4 * i, 4 * j);
+  }
+  const double m = kSteel.rho * kA * kB * kC;
+  EXPECT_NEAR(s / m, 1.0, 1e-13);
+  EXPECT_NEAR(m0 / m, 1.0, 1e-13);
+}
+
+TEST(CompactMass, MassMomentGivesBoxCentroid) {
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  const Mat3x32 e = ale_test::BoxNodalVectors(kA, kB, kC);
+  const ale::Vec3 xc = e * t->mass_moment() / (kSteel.rho * kA * kB * kC);
+  EXPECT_LT((xc - ale::Vec3(kA / 2, kB / 2, kC / 2)).norm(), 1e-14);
+  // and for a rotated/translated box: centroid moves rigidly
+  std::mt19937 rng(9);
+  const ale::Mat3 R = ale_test::RandomRotation(&rng);
+  const ale::Vec3 d(1, -2, 3);
+  const Mat3x32 e2 = ale_test::AffineNodalVectors(kA, kB, kC, 0.0, d, R);
+  const ale::Vec3 xc2 = e2 * t->mass_moment() / (kSteel.rho * kA * kB * kC);
+  EXPECT_LT((xc2 - (d + R * ale::Vec3(kA / 2, kB / 2, kC / 2))).norm(), 1e-13);
+}
+
+TEST(CompactMass, MatchesIndependentQuadratureOfShapeProducts) {
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  const ale_test::Rule g = ale_test::IndependentGauss(4);
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(32, 32);
+  Eigen::VectorXd m0 = Eigen::VectorXd::Zero(32);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 4; ++k) {
+        const auto sh = ale::EvaluateShape(kA, kB, 0.0, kC, kA * (1 + g.x[i]) / 2, kB * (1 + g.x[j]) / 2,
+                                           kC * (1 + g.x[k]) / 2);
+        const double w = g.w[i] * g.w[j] * g.w[k] * kA * kB * kC / 8 * kSteel.rho;
+        M += w * sh.S * sh.S.transpose();
+        m0 += w * sh.S;
+      }
+  EXPECT_LT(RelDiff(Eigen::MatrixXd(t->compact_mass()), M), 1e-14);
+  EXPECT_LT(RelDiff(Eigen::VectorXd(t->mass_moment()), m0), 1e-14);
+}
+
+// =============================================================================================
+// Uniform stretch (analytic)
+// =============================================================================================
+
+TEST(UniformStretch, GivesAnalyticStrainEnergyAndTraction) {
+  const double lx = 1.1, ly = 0.95, lz = 1.2;
+  const auto el = MakeElement(kA, kB, 4);
+  const auto t = el.MakeFixedLength(kC);
+  const ale::Mat3 G = ale::Vec3(lx, ly, lz).asDiagonal();
+  const Mat3x32 e = ale_test::AffineNodalVectors(kA, kB, kC, 0.0, ale::Vec3::Zero(), G);
+  const ale::Vec3 Ed(0.5 * (lx * lx - 1), 0.5 * (ly * ly - 1), 0.5 * (lz * lz - 1));
+  for (double xi : {-1.0, 0.3, 1.0})
+    for (double eta : {-0.5, 1.0})
+      for (double zeta : {-1.0, 0.0, 0.77}) {
+        const auto eps = el.CalcGreenStrain(kC, e, xi, eta, zeta);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(eps(k), Ed(k), 1e-14);
+        for (int k = 3; k < 6; ++k) EXPECT_NEAR(eps(k), 0.0, 1e-14);
+      }
+  const double lam = kSteel.Lambda(), mu = kSteel.Mu(), V = kA * kB * kC;
+  const double tr = Ed.sum();
+  const double Uref = V * (0.5 * lam * tr * tr + mu * Ed.squaredNorm());
+  EXPECT_NEAR(el.CalcStrainEnergy(*t, e) / Uref, 1.0, 1e-13);
+
+  // second Piola–Kirchhoff S = λ tr(E) I + 2μE; first PK P = F S (diagonal).
+  const ale::Vec3 S = lam * tr * ale::Vec3::Ones() + 2 * mu * Ed;
+  const ale::Vec3 P(lx * S(0), ly * S(1), lz * S(2));
+  const ale::Vec3 area(kB * kC, kA * kC, kA * kB);
+  Vec96 f;
+  el.CalcElasticForce(*t, e, nullptr, &f);
+  const auto& s = ale_test::NodeSigns();
+  for (int dir = 0; dir < 3; ++dir) {
+    for (double side : {-1.0, 1.0}) {
+      ale::Vec3 sum = ale::Vec3::Zero();
+      for (int i = 0; i < 8; ++i)
+        if (s[i][dir] == side) sum += f.segment<3>(3 * (4 * i));
+      ale::Vec3 ref = ale::Vec3::Zero();
+      ref(dir) = side * P(dir) * area(dir);  // traction P·n integrated over the face
+      EXPECT_LT((sum - ref).norm(), 1e-12 * std::abs(P(dir) * area(dir)))
+          << "face " << dir << (side > 0 ? "+" : "-") << ": " << sum.transpose() << " vs " << ref.transpose();
+    }
+  }
+}
+
+// =============================================================================================
+// Quadrature convergence
+// =============================================================================================
+
+TEST(ElasticQuadrature, SevenPointsPerDirectionAreExact) {
+  const Mat3x32 e = RandomState(0.3, 6);  // strongly deformed
+  std::vector<Vec96> f(11);
+  std::vector<double> U(11);
+  std::vector<std::unique_ptr<Mat96>> K(11);
+  for (int n = 4; n <= 10; ++n) {
+    const auto el = MakeElement(kA, kB, n);
+    const auto t = el.MakeFixedLength(kC);
+    K[n] = NewMat96();
+    el.CalcElasticForceAndTangent(*t, e, nullptr, &f[n], K[n].get());
+    U[n] = el.CalcStrainEnergy(*t, e);
+  }
+  for (int n = 4; n <= 9; ++n) {
+    std::cout << "[quadrature] order " << n << " vs 10: force " << RelDiff(f[n], f[10]) << ", tangent "
+              << RelDiff(*K[n], *K[10]) << ", energy " << std::abs(U[n] / U[10] - 1) << "\n";
+  }
+  for (int n = 7; n <= 9; ++n) {
+    EXPECT_LT(RelDiff(f[n], f[10]), 1e-12) << "order " << n;
+    EXPECT_LT(RelDiff(*K[n], *K[10]), 1e-12) << "order " << n;
+    EXPECT_NEAR(U[n] / U[10], 1.0, 1e-12) << "order " << n;
+  }
+  // degree counting: integrand degree 12 per direction -> 6 points are not exact
+  EXPECT_GT(RelDiff(f[6], f[10]), 1e-10);
+  EXPECT_GT(RelDiff(f[5], f[10]), 1e-10);
+}
+
+// =============================================================================================
+// No heap allocation in the kernels
+// =============================================================================================
+
+TEST(ElementKernels, DoNotAllocateOnTheHeap) {
+  for (double beta : {0.0, 0.01}) {
+    const auto el = MakeElement(kA, kB, 5, beta);
+    const auto t = el.MakeFixedLength(kC);
+    const Mat3x32 e = RandomState(0.05, 7);
+    const Mat3x32 v = 0.1 * RandomState(0.05, 8);
+    auto f = std::make_unique<Vec96>();
+    auto K = NewMat96();
+    auto R = NewMat96();
+    const Mat3x32* vp = beta > 0 ? &v : nullptr;
+    // warm-up
+    el.CalcElasticForce(*t, e, vp, f.get());
+    el.CalcElasticForceAndTangent(*t, e, vp, f.get(), K.get(), R.get());
+    g_new_calls = 0;
+    g_malloc_calls = 0;
+    g_counting = true;
+    el.CalcElasticForce(*t, e, vp, f.get());
+    const long new_force = g_new_calls.load(), malloc_force = g_malloc_calls.load();
+    el.CalcElasticForceAndTangent(*t, e, vp, f.get(), K.get(), R.get());
+    g_counting = false;
+    const long new_all = g_new_calls.load(), malloc_all = g_malloc_calls.load();
+    EXPECT_EQ(new_force, 0) << "operator new calls in CalcElasticForce (beta " << beta << ")";
+    EXPECT_EQ(malloc_force, 0) << "malloc calls in CalcElasticForce (beta " << beta << ")";
+    EXPECT_EQ(new_all - new_force, 0) << "operator new calls in CalcElasticForceAndTangent (beta " << beta << ")";
+    EXPECT_EQ(malloc_all - malloc_force, 0) << "malloc calls in CalcElasticForceAndTangent (beta " << beta << ")";
+  }
+}
+
+TEST(ElementKernels, AllocationCounterWorks) {
+  // sanity check of the instrumentation itself
+  static double* volatile p_sink;
+  static void* volatile m_sink;
+  g_new_calls = 0;
+  g_malloc_calls = 0;
+  g_counting = true;
+  p_sink = new double[100];
+  m_sink = std::malloc(64);
+  Eigen::MatrixXd X(50, 50);
+  g_counting = false;
+  delete[] p_sink;
+  std::free(m_sink);
+  EXPECT_GE(g_new_calls.load(), 1);
+  EXPECT_GE(g_malloc_calls.load(), 2);
+  EXPECT_EQ(X.rows(), 50);
+}

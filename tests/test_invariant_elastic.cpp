@@ -1,0 +1,113 @@
+// Invariant-tensor ("pre-integration", seed Eq. 14 / App. A.1) elastic path, reached through
+// SolidElement with ElementOptions::elastic_path = ElasticPath::kInvariant: it integrates
+// exactly, so it must equal Gauss quadrature at the exact order (7 per direction; the elastic
+// integrands have degree 12 in each parametric direction) to round-off.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <memory>
+#include <random>
+
+#include "ale/element.hpp"
+#include "ale_test_util.hpp"
+
+namespace {
+
+using ale::Mat3x32;
+using ale::Mat96;
+using ale::Vec96;
+using ale_test::RelDiff;
+
+const ale::Material kMat{2.0e11, 0.3, 7800.0};
+
+ale::SolidElement Make(double a, double b, ale::ElasticPath path, int quadrature, double damping = 0.0) {
+  ale::ElementOptions o;
+  o.elastic_path = path;
+  o.quadrature = quadrature;
+  o.stiffness_damping = damping;
+  return ale::SolidElement(a, b, kMat, o);
+}
+
+struct Case {
+  double a, b, c;
+  double amp;
+  unsigned seed;
+};
+
+Mat3x32 State(const Case& k) {
+  std::mt19937 rng(k.seed);
+  Mat3x32 e = ale_test::BoxNodalVectors(k.a, k.b, k.c);
+  ale_test::Perturb(&e, k.amp, std::max({k.a, k.b, k.c}), &rng);
+  return e;
+}
+
+const Case kCases[] = {{0.7, 0.3, 1.3, 0.3, 1}, {1.0, 1.0, 1.0, 0.05, 2}, {0.2, 0.1, 0.7, 0.15, 3}};
+
+}  // namespace
+
+TEST(InvariantElastic, TablesExistOnlyForInvariantPath) {
+  const auto inv = Make(0.7, 0.3, ale::ElasticPath::kInvariant, 4);
+  const auto quad = Make(0.7, 0.3, ale::ElasticPath::kQuadrature, 4);
+  EXPECT_NE(inv.MakeFixedLength(1.3)->invariant(), nullptr);
+  EXPECT_EQ(quad.MakeFixedLength(1.3)->invariant(), nullptr);
+}
+
+TEST(InvariantElastic, ForceTangentAndEnergyEqualExactQuadrature) {
+  for (const Case& k : kCases) {
+    const auto inv = Make(k.a, k.b, ale::ElasticPath::kInvariant, 4);
+    const auto quad = Make(k.a, k.b, ale::ElasticPath::kQuadrature, 7);
+    const auto ti = inv.MakeFixedLength(k.c);
+    const auto tq = quad.MakeFixedLength(k.c);
+    const Mat3x32 e = State(k);
+    Vec96 fi, fq, fi2;
+    auto Ki = std::make_unique<Mat96>(), Kq = std::make_unique<Mat96>();
+    inv.CalcElasticForceAndTangent(*ti, e, nullptr, &fi, Ki.get());
+    quad.CalcElasticForceAndTangent(*tq, e, nullptr, &fq, Kq.get());
+    inv.CalcElasticForce(*ti, e, nullptr, &fi2);
+    const double Ui = inv.CalcStrainEnergy(*ti, e), Uq = quad.CalcStrainEnergy(*tq, e);
+    const double df = RelDiff(fi, fq), dK = RelDiff(*Ki, *Kq), dU = std::abs(Ui / Uq - 1);
+    std::cout << "[invariant] box " << k.a << "x" << k.b << "x" << k.c << " amp " << k.amp << ": force " << df
+              << ", tangent " << dK << ", energy " << dU << "\n";
+    EXPECT_LT(df, 1e-11);
+    EXPECT_LT(dK, 1e-11);
+    EXPECT_LT(dU, 1e-11);
+    EXPECT_LT(RelDiff(fi2, fi), 1e-13) << "CalcElasticForce != force of CalcElasticForceAndTangent";
+  }
+}
+
+TEST(InvariantElastic, DampedForceAndTangentsEqualExactQuadrature) {
+  const double beta = 0.01;
+  for (const Case& k : kCases) {
+    const auto inv = Make(k.a, k.b, ale::ElasticPath::kInvariant, 4, beta);
+    const auto quad = Make(k.a, k.b, ale::ElasticPath::kQuadrature, 7, beta);
+    const auto ti = inv.MakeFixedLength(k.c);
+    const auto tq = quad.MakeFixedLength(k.c);
+    const Mat3x32 e = State(k);
+    const Mat3x32 v = State({k.a, k.b, k.c, 0.2, k.seed + 100}) - ale_test::BoxNodalVectors(k.a, k.b, k.c);
+    Vec96 fi, fq;
+    auto Ki = std::make_unique<Mat96>(), Kq = std::make_unique<Mat96>();
+    auto Ri = std::make_unique<Mat96>(), Rq = std::make_unique<Mat96>();
+    inv.CalcElasticForceAndTangent(*ti, e, &v, &fi, Ki.get(), Ri.get());
+    quad.CalcElasticForceAndTangent(*tq, e, &v, &fq, Kq.get(), Rq.get());
+    const double df = RelDiff(fi, fq), dK = RelDiff(*Ki, *Kq), dR = RelDiff(*Ri, *Rq);
+    std::cout << "[invariant damped] box " << k.a << "x" << k.b << "x" << k.c << ": force " << df << ", K " << dK
+              << ", R " << dR << "\n";
+    EXPECT_LT(df, 1e-11);
+    EXPECT_LT(dK, 1e-11);
+    EXPECT_LT(dR, 1e-11);
+  }
+}
+
+TEST(InvariantElastic, TablesForOneLengthServeThatLengthOnly) {
+  // the invariant tensors depend on c (slope scaling): tables for two lengths must both be right
+  const auto inv = Make(0.2, 0.1, ale::ElasticPath::kInvariant, 4);
+  const auto quad = Make(0.2, 0.1, ale::ElasticPath::kQuadrature, 7);
+  for (double c : {0.3, 0.9}) {
+    const Case k{0.2, 0.1, c, 0.1, 11};
+    const Mat3x32 e = State(k);
+    Vec96 fi, fq;
+    inv.CalcElasticForce(*inv.MakeFixedLength(c), e, nullptr, &fi);
+    quad.CalcElasticForce(*quad.MakeFixedLength(c), e, nullptr, &fq);
+    EXPECT_LT(RelDiff(fi, fq), 1e-11) << "c = " << c;
+  }
+}
