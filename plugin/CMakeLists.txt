@@ -14,7 +14,11 @@ set_target_properties(ale_plugin PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(ale_plugin PRIVATE
   -fno-math-errno
   $<$<CONFIG:Release>:-O3>)
-target_compile_definitions(ale_plugin PRIVATE ALE_VERSION_STRING="${PROJECT_VERSION}")
+target_compile_definitions(ale_plugin PRIVATE ALE_VERSION_STRING="${PROJECT_VERSION}"
+  # Eigen's matrix-product blocking buffers go to the heap above this size (default 128 KB);
+  # the element tangents at 5-7 Gauss points need up to ~1 MB. On the stack they keep the
+  # element kernels free of heap allocation (tested by ElementKernels.DoNotAllocateOnTheHeap).
+  EIGEN_STACK_ALLOCATION_LIMIT=2097152)
 ale_enable_ndebug(ale_plugin)
 ale_warnings(ale_plugin)
 

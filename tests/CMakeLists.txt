@@ -1,6 +1,7 @@
 # One GoogleTest executable per tests/test_*.cpp (output: ${CMAKE_BINARY_DIR}/bin).
 #   test_bridge_*.cpp  -> also linked to ale_engine_bridge (Simbody), label "bridge"
 #   test_render_*.cpp  -> also linked to ale_render (OSMesa/PNG),     label "render"
+#   test_scene_*.cpp   -> also linked to ale_scenes, ALE_SCENE_BIN = path of ale_scene
 #   test_stress_*.cpp  -> every test labelled "stress"
 #   otherwise                                                          label "unit"
 # Individual tests whose full name contains "Stress"/"stress" are labelled
@@ -37,6 +38,10 @@ foreach(_src IN LISTS ALE_TEST_SOURCES)
   elseif(_name MATCHES "^test_render_")
     target_link_libraries(${_name} PRIVATE ale_render)
     set(_label render)
+  elseif(_name MATCHES "^test_scene_")
+    target_link_libraries(${_name} PRIVATE ale_scenes)
+    target_compile_definitions(${_name} PRIVATE ALE_SCENE_BIN="$<TARGET_FILE:ale_scene>")
+    add_dependencies(${_name} ale_scene)
   endif()
 
   if(_name MATCHES "^test_stress_")

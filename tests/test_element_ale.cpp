@@ -35,6 +35,7 @@ std::unique_ptr<Mat98> NewMat98() { return std::make_unique<Mat98>(Mat98::Zero()
 ale::SolidElement MakeElement(int quadrature = 4) {
   ale::ElementOptions o;
   o.quadrature = quadrature;
+  o.elastic_path = ale::ElasticPath::kQuadrature;
   return ale::SolidElement(kA, kB, kMat, o);
 }
 
@@ -212,6 +213,24 @@ TEST(AleElasticForce, NodalRowsEqualFixedLengthForce) {
   EXPECT_LT(RelDiff(Vec96(f.head<96>()), f96), 1e-12);
 }
 
+// With the default (invariant, exact) path, an element whose length moves integrates exactly
+// by 7-point quadrature: its nodal force and tangent equal the fixed-length element's.
+TEST(AleElasticForce, InvariantPathAgreesWithExactAleQuadrature) {
+  ale::ElementOptions o;  // defaults: invariant path
+  ASSERT_EQ(o.elastic_path, ale::ElasticPath::kInvariant);
+  const ale::SolidElement el(kA, kB, kMat, o);
+  const Vec98 q = RandomState(5);
+  Vec98 f;
+  auto K = NewMat98();
+  el.CalcAleElasticForce(q, &f, K.get());
+  const auto t = el.MakeFixedLength(C(q));
+  Vec96 f96;
+  auto K96 = std::make_unique<Mat96>();
+  el.CalcElasticForceAndTangent(*t, ale::NodalVectors(q), nullptr, &f96, K96.get());
+  EXPECT_LT(RelDiff(Vec96(f.head<96>()), f96), 1e-12);
+  EXPECT_LT(RelDiff(Mat96(K->topLeftCorner<96, 96>()), *K96), 1e-12);
+}
+
 TEST(AleElasticForce, MatchesStrainEnergyGradientUpToFaceTerms) {
   // U(h1,h2) = ∫_{h1}^{h2} W dV  =>  dU/dh1 = F_h1 − ∫_{face h1} W dA,  dU/dh2 = F_h2 + ∫_{face h2} W dA
   // (notes §5: the h-rows omit the boundary terms). Exact with 7 points per direction.
@@ -255,7 +274,8 @@ TEST(AleMassMatrix, IsSymmetricAndMatchesIndependentQuadrature) {
   EXPECT_LT(d, 1e-12);
   EXPECT_LT(dh, 1e-12);
   // positive semi-definite at least (N has full column rank generically -> positive definite)
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(*M));
+  const Eigen::MatrixXd Md = *M;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Md);
   EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
 }
 

@@ -113,6 +113,7 @@ ale::SolidElement MakeElement(double a, double b, int quadrature, double damping
                               const ale::Material& m = kSteel) {
   ale::ElementOptions o;
   o.quadrature = quadrature;
+  o.elastic_path = ale::ElasticPath::kQuadrature;
   o.stiffness_damping = damping;
   return ale::SolidElement(a, b, m, o);
 }
@@ -195,80 +196,131 @@ TEST(PeerChrono3843, GravityMatchesPeer) {
   EXPECT_NEAR(Q(2), -9622.77531249993, 1e-8);
 }
 
-TEST(PeerChrono3843, InternalForceSmallDisplacementMatchesPeer) {
-  const auto el = MakeElement(1, 1, 4);
+// The peer's forces/tangents agree with EXACT integration (7 Gauss points per direction, or
+// the invariant path) to ~1e-14, not with 4x4x4 Gauss as its README says: with 4 points the
+// O(u²) part of the force differs by ~1e-6 relative (see QuadratureFourDiffersByIntegrationError).
+struct PeerConfig {
+  const char* name;
+  ale::ElasticPath path;
+  int quadrature;
+};
+class PeerElastic : public ::testing::TestWithParam<PeerConfig> {
+ protected:
+  ale::SolidElement Element(double damping = 0.0) const {
+    ale::ElementOptions o;
+    o.quadrature = GetParam().quadrature;
+    o.elastic_path = GetParam().path;
+    o.stiffness_damping = damping;
+    return ale::SolidElement(1, 1, kSteel, o);
+  }
+  std::string Tag(const std::string& s) const { return std::string(GetParam().name) + ": " + s; }
+};
+
+TEST_P(PeerElastic, InternalForceSmallDisplacementMatchesPeer) {
+  const auto el = Element();
   const auto t = el.MakeFixedLength(1.0);
   Vec96 f;
   el.CalcElasticForce(*t, PeerState(true), nullptr, &f);
   const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_IntFrcSmallDispNoVel.txt", 96, 1);
   const double d = RelDiff(Eigen::MatrixXd(-f), ref);  // peer Fi = −F^e
-  Report("-F^e vs IntFrcSmallDispNoVel.txt", d);
-  EXPECT_LT(d, 1e-9);
+  Report(Tag("-F^e vs IntFrcSmallDispNoVel.txt"), d);
+  EXPECT_LT(d, 1e-12);
 }
 
-TEST(PeerChrono3843, TangentUndeformedMatchesPeer) {
-  const auto el = MakeElement(1, 1, 4);
+TEST_P(PeerElastic, TangentUndeformedMatchesPeer) {
+  const auto el = Element();
   const auto t = el.MakeFixedLength(1.0);
   Vec96 f;
   auto K = NewMat96();
   el.CalcElasticForceAndTangent(*t, PeerState(false), nullptr, &f, K.get());
   const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_JacNoDispNoVelNoDamping.txt", 96, 96);
   const double d = RelDiff(Eigen::MatrixXd(*K), ref);
-  Report("K vs JacNoDispNoVelNoDamping.txt", d);
-  EXPECT_LT(d, 1e-9);
+  Report(Tag("K vs JacNoDispNoVelNoDamping.txt"), d);
+  EXPECT_LT(d, 1e-12);
   EXPECT_NEAR((*K)(0, 0) / 7.075961538e10, 1.0, 1e-9);
   EXPECT_LT(MaxAbs(f), 1e-12 * MaxAbs(*K));  // undeformed: no force
 }
 
-TEST(PeerChrono3843, TangentSmallDisplacementMatchesPeer) {
-  const auto el = MakeElement(1, 1, 4);
+TEST_P(PeerElastic, TangentSmallDisplacementMatchesPeer) {
+  const auto el = Element();
   const auto t = el.MakeFixedLength(1.0);
   Vec96 f;
   auto K = NewMat96();
   el.CalcElasticForceAndTangent(*t, PeerState(true), nullptr, &f, K.get());
   const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_JacSmallDispNoVelNoDamping.txt", 96, 96);
   const double d = RelDiff(Eigen::MatrixXd(*K), ref);
-  Report("K vs JacSmallDispNoVelNoDamping.txt", d);
-  EXPECT_LT(d, 1e-9);
+  Report(Tag("K vs JacSmallDispNoVelNoDamping.txt"), d);
+  EXPECT_LT(d, 1e-12);
 }
 
-TEST(PeerChrono3843, DampedForceSmallVelocityMatchesPeer) {
-  const auto el = MakeElement(1, 1, 4, 0.01);
+TEST_P(PeerElastic, DampedForceSmallVelocityMatchesPeer) {
+  const auto el = Element(0.01);
   const auto t = el.MakeFixedLength(1.0);
   const Mat3x32 v = PeerVelocity(true);
   Vec96 f;
   el.CalcElasticForce(*t, PeerState(false), &v, &f);
   const Eigen::MatrixXd ref = ale_test::ReadMatrix("UT_ANCFBrick_3843_IntFrcNoDispSmallVel.txt", 96, 1);
   const double d = RelDiff(Eigen::MatrixXd(-f), ref);
-  Report("-F^e (damped) vs IntFrcNoDispSmallVel.txt", d);
-  EXPECT_LT(d, 1e-9);
+  Report(Tag("-F^e (damped) vs IntFrcNoDispSmallVel.txt"), d);
+  // Only the viscous stress βCĖ (~β E |ė|, i.e. 1e-5 E here) is non-zero; the round-off of the
+  // elastic strain ½(FᵀF − I) at F ≈ I (~1e-16 E) is ~1e-11 of it in a quadrature kernel.
+  EXPECT_LT(d, 1e-10);
 }
 
-class PeerDampedJacobian : public ::testing::TestWithParam<std::tuple<const char*, bool, bool>> {};
-
-TEST_P(PeerDampedJacobian, KAndRMatchPeer) {
-  const auto [file, disp, vel] = GetParam();
-  const auto el = MakeElement(1, 1, 4, 0.01);
+TEST_P(PeerElastic, DampedKAndRMatchPeer) {
+  const std::tuple<const char*, bool, bool> files[] = {
+      {"UT_ANCFBrick_3843_JacNoDispNoVelWithDamping.txt", false, false},
+      {"UT_ANCFBrick_3843_JacSmallDispNoVelWithDamping.txt", true, false},
+      {"UT_ANCFBrick_3843_JacNoDispSmallVelWithDamping.txt", false, true}};
+  const auto el = Element(0.01);
   const auto t = el.MakeFixedLength(1.0);
-  const Mat3x32 v = PeerVelocity(vel);
-  Vec96 f;
-  auto K = NewMat96();
-  auto R = NewMat96();
-  el.CalcElasticForceAndTangent(*t, PeerState(disp), &v, &f, K.get(), R.get());
-  const Eigen::MatrixXd ref = ale_test::ReadMatrix(file, 192, 96);
-  const double dK = RelDiff(Eigen::MatrixXd(*K), Eigen::MatrixXd(ref.topRows(96)));
-  const double dR = RelDiff(Eigen::MatrixXd(*R), Eigen::MatrixXd(ref.bottomRows(96)));
-  Report(std::string("K vs ") + file, dK);
-  Report(std::string("R vs ") + file, dR);
-  EXPECT_LT(dK, 1e-9);
-  EXPECT_LT(dR, 1e-9);
+  for (const auto& [file, disp, vel] : files) {
+    const Mat3x32 v = PeerVelocity(vel);
+    Vec96 f;
+    auto K = NewMat96();
+    auto R = NewMat96();
+    el.CalcElasticForceAndTangent(*t, PeerState(disp), &v, &f, K.get(), R.get());
+    const Eigen::MatrixXd ref = ale_test::ReadMatrix(file, 192, 96);
+    const double dK = RelDiff(Eigen::MatrixXd(*K), Eigen::MatrixXd(ref.topRows(96)));
+    const double dR = RelDiff(Eigen::MatrixXd(*R), Eigen::MatrixXd(ref.bottomRows(96)));
+    Report(Tag(std::string("K vs ") + file), dK);
+    Report(Tag(std::string("R vs ") + file), dR);
+    EXPECT_LT(dK, 1e-12) << file;
+    EXPECT_LT(dR, 1e-12) << file;
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Files, PeerDampedJacobian,
-    ::testing::Values(std::make_tuple("UT_ANCFBrick_3843_JacNoDispNoVelWithDamping.txt", false, false),
-                      std::make_tuple("UT_ANCFBrick_3843_JacSmallDispNoVelWithDamping.txt", true, false),
-                      std::make_tuple("UT_ANCFBrick_3843_JacNoDispSmallVelWithDamping.txt", false, true)));
+INSTANTIATE_TEST_SUITE_P(Exact, PeerElastic,
+                         ::testing::Values(PeerConfig{"quadrature 7", ale::ElasticPath::kQuadrature, 7},
+                                           PeerConfig{"invariant", ale::ElasticPath::kInvariant, 4}),
+                         [](const ::testing::TestParamInfo<PeerConfig>& i) {
+                           return i.param.path == ale::ElasticPath::kInvariant ? std::string("Invariant")
+                                                                               : std::string("Quadrature7");
+                         });
+
+TEST(PeerChrono3843, QuadratureFourDiffersByIntegrationError) {
+  // informational: the peer data are exactly integrated; 4x4x4 Gauss is exact only for the
+  // linear (undeformed-state) tangent. Report the gap and bound it loosely.
+  const auto el = MakeElement(1, 1, 4);
+  const auto t = el.MakeFixedLength(1.0);
+  Vec96 f;
+  auto K0 = NewMat96();
+  auto K = NewMat96();
+  el.CalcElasticForceAndTangent(*t, PeerState(false), nullptr, &f, K0.get());
+  el.CalcElasticForceAndTangent(*t, PeerState(true), nullptr, &f, K.get());
+  const double dK0 =
+      RelDiff(Eigen::MatrixXd(*K0), ale_test::ReadMatrix("UT_ANCFBrick_3843_JacNoDispNoVelNoDamping.txt", 96, 96));
+  const double dF =
+      RelDiff(Eigen::MatrixXd(-f), ale_test::ReadMatrix("UT_ANCFBrick_3843_IntFrcSmallDispNoVel.txt", 96, 1));
+  const double dK =
+      RelDiff(Eigen::MatrixXd(*K), ale_test::ReadMatrix("UT_ANCFBrick_3843_JacSmallDispNoVelNoDamping.txt", 96, 96));
+  Report("quadrature 4: K undeformed vs peer", dK0);
+  Report("quadrature 4: -F^e small disp vs peer", dF);
+  Report("quadrature 4: K small disp vs peer", dK);
+  EXPECT_LT(dK0, 1e-12);  // undeformed tangent integrand has degree 6: exact with 4 points
+  EXPECT_LT(dF, 1e-5);
+  EXPECT_LT(dK, 1e-5);
+}
 
 // =============================================================================================
 // Rigid motion
@@ -557,30 +609,49 @@ TEST(ElasticQuadrature, SevenPointsPerDirectionAreExact) {
 // =============================================================================================
 
 TEST(ElementKernels, DoNotAllocateOnTheHeap) {
-  for (double beta : {0.0, 0.01}) {
-    const auto el = MakeElement(kA, kB, 5, beta);
-    const auto t = el.MakeFixedLength(kC);
-    const Mat3x32 e = RandomState(0.05, 7);
-    const Mat3x32 v = 0.1 * RandomState(0.05, 8);
-    auto f = std::make_unique<Vec96>();
-    auto K = NewMat96();
-    auto R = NewMat96();
-    const Mat3x32* vp = beta > 0 ? &v : nullptr;
-    // warm-up
-    el.CalcElasticForce(*t, e, vp, f.get());
-    el.CalcElasticForceAndTangent(*t, e, vp, f.get(), K.get(), R.get());
-    g_new_calls = 0;
-    g_malloc_calls = 0;
-    g_counting = true;
-    el.CalcElasticForce(*t, e, vp, f.get());
-    const long new_force = g_new_calls.load(), malloc_force = g_malloc_calls.load();
-    el.CalcElasticForceAndTangent(*t, e, vp, f.get(), K.get(), R.get());
-    g_counting = false;
-    const long new_all = g_new_calls.load(), malloc_all = g_malloc_calls.load();
-    EXPECT_EQ(new_force, 0) << "operator new calls in CalcElasticForce (beta " << beta << ")";
-    EXPECT_EQ(malloc_force, 0) << "malloc calls in CalcElasticForce (beta " << beta << ")";
-    EXPECT_EQ(new_all - new_force, 0) << "operator new calls in CalcElasticForceAndTangent (beta " << beta << ")";
-    EXPECT_EQ(malloc_all - malloc_force, 0) << "malloc calls in CalcElasticForceAndTangent (beta " << beta << ")";
+  struct Cfg {
+    ale::ElasticPath path;
+    int quadrature;
+  };
+  const Cfg cfgs[] = {{ale::ElasticPath::kQuadrature, 4},
+                      {ale::ElasticPath::kQuadrature, 5},
+                      {ale::ElasticPath::kQuadrature, 7},
+                      {ale::ElasticPath::kInvariant, 4}};
+  for (const Cfg& cfg : cfgs) {
+    for (double beta : {0.0, 0.01}) {
+      ale::ElementOptions o;
+      o.quadrature = cfg.quadrature;
+      o.elastic_path = cfg.path;
+      o.stiffness_damping = beta;
+      const ale::SolidElement el(kA, kB, kSteel, o);
+      const auto t = el.MakeFixedLength(kC);
+      const Mat3x32 e = RandomState(0.05, 7);
+      const Mat3x32 v = 0.1 * RandomState(0.05, 8);
+      auto f = std::make_unique<Vec96>();
+      auto K = NewMat96();
+      auto R = NewMat96();
+      const Mat3x32* vp = beta > 0 ? &v : nullptr;
+      // warm-up
+      el.CalcElasticForce(*t, e, vp, f.get());
+      el.CalcElasticForceAndTangent(*t, e, vp, f.get(), K.get(), R.get());
+      g_new_calls = 0;
+      g_malloc_calls = 0;
+      g_counting = true;
+      el.CalcElasticForce(*t, e, vp, f.get());
+      const long new_force = g_new_calls.load(), malloc_force = g_malloc_calls.load();
+      el.CalcElasticForceAndTangent(*t, e, vp, f.get(), K.get(), R.get());
+      g_counting = false;
+      const long new_tan = g_new_calls.load() - new_force, malloc_tan = g_malloc_calls.load() - malloc_force;
+      const std::string ctx = std::string(cfg.path == ale::ElasticPath::kInvariant ? "invariant" : "quadrature ") +
+                              (cfg.path == ale::ElasticPath::kInvariant ? "" : std::to_string(cfg.quadrature)) +
+                              ", beta " + std::to_string(beta);
+      std::cout << "[alloc] " << ctx << ": force new/malloc " << new_force << "/" << malloc_force
+                << ", tangent new/malloc " << new_tan << "/" << malloc_tan << "\n";
+      EXPECT_EQ(new_force, 0) << "operator new calls in CalcElasticForce, " << ctx;
+      EXPECT_EQ(malloc_force, 0) << "malloc calls in CalcElasticForce, " << ctx;
+      EXPECT_EQ(new_tan, 0) << "operator new calls in CalcElasticForceAndTangent, " << ctx;
+      EXPECT_EQ(malloc_tan, 0) << "malloc calls in CalcElasticForceAndTangent, " << ctx;
+    }
   }
 }
 

@@ -27,7 +27,9 @@ TEST(GaussLegendre, HasNPointsInsideOpenIntervalAscending) {
       EXPECT_GT(r.points[i], -1.0);
       EXPECT_LT(r.points[i], 1.0);
       EXPECT_GT(r.weights[i], 0.0);
-      if (i > 0) EXPECT_LT(r.points[i - 1], r.points[i]);
+      if (i > 0) {
+        EXPECT_LT(r.points[i - 1], r.points[i]);
+      }
     }
   }
 }

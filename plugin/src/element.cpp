@@ -38,10 +38,9 @@ void SolidElement::ValidateState(const Vec98& q, const char* where) {
              ("must exceed h1 = " + detail::FormatValue(q[kH1]) + " (the element length h2 − h1 must be positive)").c_str());
 }
 
-void SolidElement::FillElasticTables(double c, FixedLengthTables* t) const {
+void SolidElement::FillElasticTables(double c, int n, FixedLengthTables* t) const {
   t->c_ = c;
-  const GaussRule1D& g = GaussLegendre(options_.quadrature);
-  const int n = options_.quadrature;
+  const GaussRule1D& g = GaussLegendre(n);
   const int np = n * n * n;
   t->num_points_ = np;
   t->D_.resize(32, 3 * np);
@@ -68,7 +67,7 @@ void SolidElement::FillElasticTables(double c, FixedLengthTables* t) const {
 std::shared_ptr<const FixedLengthTables> SolidElement::MakeFixedLength(double c) const {
   ThrowIfNotPositive("ale::SolidElement::MakeFixedLength", "c", c);
   auto t = std::make_shared<FixedLengthTables>();
-  FillElasticTables(c, t.get());
+  FillElasticTables(c, options_.quadrature, t.get());
   const double jac = a_ * b_ * c / 8.0;
   detail::ShapeAt<double> s;
   // Mass integrals: the integrand Sᵀ S is of degree ≤ 6 per direction, exact with 4 points.

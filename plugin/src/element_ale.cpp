@@ -12,6 +12,7 @@
 
 #include "ale/element.hpp"
 #include "ale/errors.hpp"
+#include "ale/invariant_elastic.hpp"
 #include "ale/quadrature.hpp"
 #include "dual.hpp"
 #include "shape_detail.hpp"
@@ -50,10 +51,13 @@ using M3 = std::array<std::array<T, 3>, 3>;
 // F^e rows (96 nodal + 2 material) of seed Eq. 9 for scalar type T of c; in double also the
 // strain energy and the h-rows' derivatives with respect to the nodal vectors.
 template <class T>
-void AleElasticRows(double a, double b, const Material& m, int n, const Mat3x32& e, const T& c,
+void AleElasticRows(double a, double b, const Material& m, int n, const Mat3x32& e_abs, const T& c,
                     std::array<T, 98>* f, double* energy, Eigen::Matrix<double, 2, 96>* dfh_de) {
   const double lambda = m.Lambda(), mu = m.Mu();
   const ParentRule& rule = GetParentRule(n);
+  // Positions relative to the first node: same F, less cancellation (see element_elastic.cpp).
+  Mat3x32 e = e_abs;
+  for (int A = 0; A < 32; A += 4) e.col(A) -= e_abs.col(0);
   f->fill(T(0.0));
   if (energy) *energy = 0.0;
   if (dfh_de) dfh_de->setZero();
@@ -138,7 +142,7 @@ void SolidElement::CalcAleElasticForce(const Vec98& q, Vec98* f, Mat98* K) const
   }
   const Mat3x32 e = NodalVectors(q);
   const double c = q[kH2] - q[kH1];
-  const int n = options_.quadrature;
+  const int n = AleQuadrature();
   std::array<double, 98> fv;
   Eigen::Matrix<double, 2, 96> dfh_de;
   AleElasticRows<double>(a_, b_, material_, n, e, c, &fv, nullptr, K ? &dfh_de : nullptr);
@@ -146,7 +150,7 @@ void SolidElement::CalcAleElasticForce(const Vec98& q, Vec98* f, Mat98* K) const
   if (!K) return;
   // Nodal block: the fixed-length tangent at the current c (tables rebuilt into thread-local storage).
   thread_local FixedLengthTables tables;
-  FillElasticTables(c, &tables);
+  FillElasticTables(c, n, &tables);
   Vec96 f96;
   Mat96 K96;
   {
@@ -167,11 +171,18 @@ void SolidElement::CalcAleElasticForce(const Vec98& q, Vec98* f, Mat98* K) const
   }
 }
 
+int SolidElement::AleQuadrature() const {
+  // The invariant path integrates exactly; an element whose length moves would have to rebuild
+  // its tensors at every evaluation, so it integrates exactly by Gauss quadrature instead: both
+  // paths then compute the same integrals.
+  return options_.elastic_path == ElasticPath::kInvariant ? InvariantElastic::kExactQuadrature : options_.quadrature;
+}
+
 double SolidElement::CalcAleStrainEnergy(const Vec98& q) const {
   ValidateState(q, "ale::SolidElement::CalcAleStrainEnergy");
   std::array<double, 98> fv;
   double U = 0.0;
-  AleElasticRows<double>(a_, b_, material_, options_.quadrature, NodalVectors(q), q[kH2] - q[kH1], &fv, &U,
+  AleElasticRows<double>(a_, b_, material_, AleQuadrature(), NodalVectors(q), q[kH2] - q[kH1], &fv, &U,
                          nullptr);
   return U;
 }

@@ -17,6 +17,7 @@
 #include "ale/element.hpp"
 #include "ale/errors.hpp"
 #include "ale/invariant_elastic.hpp"
+#include "ale/shape_functions.hpp"
 
 namespace ale {
 namespace {
@@ -50,6 +51,17 @@ Workspace& GetWorkspace(int np) {
   return ws;
 }
 
+// F = e D is a sum of 32 terms whose position part cancels (Σ ∂S_position = 0 by the
+// partition of unity): with absolute positions far from the origin the cancellation costs
+// digits (measured: force noise ∝ E·ε·|r|). Positions relative to the element's first node give
+// the same F (and the same derivatives) with round-off of the element's size only.
+inline Mat3x32 CenteredNodalVectors(const Mat3x32& e) {
+  Mat3x32 c = e;
+  const Vec3 r0 = e.col(0);
+  for (int A = 0; A < 32; A += 4) c.col(A) -= r0;
+  return c;
+}
+
 constexpr int kSym[6][2] = {{0, 0}, {1, 1}, {2, 2}, {1, 0}, {2, 0}, {2, 1}};
 
 inline Mat3 StVenantStress(const Mat3& E, double lambda, double mu) {
@@ -57,10 +69,11 @@ inline Mat3 StVenantStress(const Mat3& E, double lambda, double mu) {
 }
 
 // Stresses at every point into ws.P (= w F S), also returning nothing else; F in ws.F.
-void StressesAtPoints(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot, double lambda, double mu,
+void StressesAtPoints(const FixedLengthTables& t, const Mat3x32& e_abs, const Mat3x32* e_dot, double lambda, double mu,
                       double beta, Workspace& ws, bool keep_S, Eigen::MatrixXd* S_out) {
   const int np = t.num_points();
   const auto& D = t.D();
+  const Mat3x32 e = CenteredNodalVectors(e_abs);
   ws.F.noalias() = e * D;
   if (e_dot) ws.Fd.noalias() = (*e_dot) * D;
   for (int g = 0; g < np; ++g) {
@@ -191,7 +204,7 @@ double SolidElement::CalcStrainEnergy(const FixedLengthTables& t, const Mat3x32&
   if (t.invariant()) return t.invariant()->CalcEnergy(e);
   const double lambda = material_.Lambda(), mu = material_.Mu();
   Workspace& ws = GetWorkspace(t.num_points());
-  ws.F.noalias() = e * t.D();
+  ws.F.noalias() = CenteredNodalVectors(e) * t.D();
   double U = 0.0;
   for (int g = 0; g < t.num_points(); ++g) {
     const Mat3 F = ws.F.block<3, 3>(0, 3 * g);
@@ -199,6 +212,21 @@ double SolidElement::CalcStrainEnergy(const FixedLengthTables& t, const Mat3x32&
     U += t.weights()[g] * (0.5 * lambda * E.trace() * E.trace() + mu * E.squaredNorm());
   }
   return U;
+}
+
+}  // namespace ale
+
+namespace ale {
+
+Eigen::Matrix<double, 6, 1> SolidElement::CalcGreenStrain(double c, const Mat3x32& e, double xi, double eta,
+                                                          double zeta) const {
+  ThrowIfNotPositive("ale::SolidElement::CalcGreenStrain", "c", c);
+  const MaterialPointShape s = EvaluateShape(a_, b_, 0.0, c, 0.5 * (xi + 1) * a_, 0.5 * (eta + 1) * b_, 0.5 * (zeta + 1) * c);
+  const Mat3 F = CenteredNodalVectors(e) * s.D;
+  const Mat3 C = F.transpose() * F;
+  Eigen::Matrix<double, 6, 1> eps;  // seed Eq. 13 order: xx, yy, hh, xy, yh, hx (engineering shear)
+  eps << 0.5 * (C(0, 0) - 1), 0.5 * (C(1, 1) - 1), 0.5 * (C(2, 2) - 1), C(0, 1), C(1, 2), C(2, 0);
+  return eps;
 }
 
 }  // namespace ale

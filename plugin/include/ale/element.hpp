@@ -31,8 +31,13 @@ enum class ElasticPath {
 };
 
 struct ElementOptions {
-  int quadrature = 4;  ///< Gauss points per direction for the elastic terms (1..10)
-  ElasticPath elastic_path = ElasticPath::kQuadrature;
+  /// Gauss points per direction of the quadrature path (1..10; 7 integrates the elastic terms
+  /// exactly, 4 is the conventional choice of the ANCF literature). Elements whose material
+  /// coordinates move always use the quadrature path.
+  int quadrature = 4;
+  /// Default: the invariant tensors, exact and measured fastest for force and tangent
+  /// (docs/benchmarks/element_kernels.md).
+  ElasticPath elastic_path = ElasticPath::kInvariant;
   /// Kelvin–Voigt (stiffness-proportional) damping time β [s]: S = C : (E + β Ė).
   double stiffness_damping = 0.0;
   /// Throws ale::InvalidArgument naming the bad option and its value.
@@ -156,7 +161,9 @@ class SolidElement {
 
  private:
   // Fills the quadrature tables of length c into t (reusing its storage); no mass, no invariant tensors.
-  void FillElasticTables(double c, FixedLengthTables* t) const;
+  void FillElasticTables(double c, int points, FixedLengthTables* t) const;
+  /// Gauss points per direction used on the ALE path (exact when the element's path is invariant).
+  int AleQuadrature() const;
 
   double a_, b_;
   Material material_;

@@ -1,0 +1,42 @@
+// The interface the Newton-based solvers (statics, generalized-α) see: an index-3 DAE
+//   M(q) q̈ + f(q, q̇, t) + Φ_qᵀ λ = 0,   Φ(q, t) = 0        (seed Eq. 26)
+// over the unknown coordinates (fixed and prescribed coordinates are the system's business).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+namespace ale {
+
+using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+class DaeSystem {
+ public:
+  virtual ~DaeSystem() = default;
+  virtual int num_unknowns() const = 0;
+  virtual int num_multipliers() const = 0;
+
+  /// At time t with unknown-space q, v = q̇, a = q̈ and multipliers λ:
+  ///   r   = M a + f(q, v, t) + Φ_qᵀ λ     (num_unknowns)
+  ///   phi = Φ(q, t)                        (num_multipliers)
+  /// and, if A is non-null, the (n + m) square iteration matrix
+  ///   A = [ cM M + cC ∂f/∂v + cK ∂(M a + f + Φ_qᵀλ)/∂q ,  Φ_qᵀ ;  Φ_q , 0 ]
+  /// whose sparsity pattern stays the same while pattern_version() does.
+  /// `force_scale` (optional) receives a magnitude of the forces in r, for relative tolerances.
+  virtual void Evaluate(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+                        const Eigen::VectorXd& lambda, double cM, double cC, double cK, Eigen::VectorXd* r,
+                        Eigen::VectorXd* phi, SparseMatrix* A, double* force_scale) = 0;
+
+  /// Changes whenever the structure (unknowns, multipliers, pattern) changes.
+  virtual int pattern_version() const = 0;
+
+  /// Current unknown-space state (coordinates, velocities, accelerations).
+  virtual void GetState(Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const = 0;
+  /// Stores a state at time t (prescribed coordinates follow t).
+  virtual void SetState(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) = 0;
+
+  /// Scales every external load (statics: the load factor λ of the load stepping).
+  virtual void SetLoadFactor(double factor) = 0;
+};
+
+}  // namespace ale

@@ -1,0 +1,49 @@
+// Sparse direct solvers for the Newton iteration matrices, behind one interface. The
+// symbolic analysis is kept while the sparsity pattern is unchanged (pattern_version);
+// only the numeric factorisation is repeated.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "ale/dae_system.hpp"
+
+namespace ale {
+
+enum class LinearSolverKind {
+  kUmfpack,    ///< SuiteSparse UMFPACK (unsymmetric multifrontal LU): default
+  kKlu,        ///< SuiteSparse KLU (circuit-style LU, BTF ordering)
+  kSparseLU,   ///< Eigen's SparseLU (supernodal LU, no SuiteSparse)
+  kCholmod,    ///< SuiteSparse CHOLMOD LDLᵀ: symmetric matrices only (no ALE terms, no non-symmetric loads)
+};
+
+/// Parses "umfpack", "klu", "sparselu", "cholmod"; throws ale::InvalidArgument otherwise.
+LinearSolverKind ParseLinearSolverKind(const std::string& name);
+const char* LinearSolverName(LinearSolverKind kind);
+
+class LinearSolver {
+ public:
+  explicit LinearSolver(LinearSolverKind kind = LinearSolverKind::kUmfpack);
+  ~LinearSolver();
+  LinearSolver(const LinearSolver&) = delete;
+  LinearSolver& operator=(const LinearSolver&) = delete;
+
+  /// Factorises A (symbolic analysis only when `pattern_version` differs from the last one).
+  /// Returns false if the matrix is numerically singular.
+  bool Factorize(const SparseMatrix& A, int pattern_version);
+  /// Solves A x = b with the last factorisation.
+  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
+
+  LinearSolverKind kind() const { return kind_; }
+  long symbolic_count() const { return symbolic_count_; }
+  long numeric_count() const { return numeric_count_; }
+
+ private:
+  struct Impl;
+  LinearSolverKind kind_;
+  std::unique_ptr<Impl> impl_;
+  int version_ = -1;
+  long symbolic_count_ = 0, numeric_count_ = 0;
+};
+
+}  // namespace ale

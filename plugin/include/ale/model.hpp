@@ -1,0 +1,176 @@
+// A model: ALE–ANCF bodies, extra (rigid, massless) coordinates, constraints and loads,
+// assembled sparse into the DaeSystem the solvers integrate.
+//
+// Coordinates are global: body 0's (12 per node, then one material coordinate per layer),
+// body 1's, ..., then extra coordinates. Every coordinate is free (an unknown), fixed (held at
+// its current value) or prescribed (a function of time with its first two derivatives).
+// Material coordinates are fixed unless the scene frees or prescribes them; an element whose
+// two layers have fixed material coordinates takes the conventional-ANCF fast path (constant
+// mass matrix, no ALE terms).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "ale/dae_system.hpp"
+#include "ale/element.hpp"
+#include "ale/mesh.hpp"
+
+namespace ale {
+
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+enum class CoordinateKind { kFree, kFixed, kPrescribed };
+
+/// Prescribed motion of a coordinate: fills value, first and second time derivative at t.
+using Prescription = std::function<void(double t, double* q, double* v, double* a)>;
+
+struct BodyOptions {
+  Material material;
+  ElementOptions element;
+  double mass_damping = 0.0;  ///< α of the mass-proportional damping force Q_d = −α M q̇ (seed Eq. 27) [1/s]
+  void Validate() const;
+};
+
+/// Holonomic constraint Φ(q, t) = 0 on global coordinates (enforced with Lagrange multipliers).
+class Constraint {
+ public:
+  virtual ~Constraint() = default;
+  virtual int num_equations() const = 0;
+  virtual std::string name() const = 0;
+  /// Φ into phi; Jacobian entries (equation row, global coordinate, value) appended to jac if non-null.
+  virtual void Evaluate(const Eigen::VectorXd& q, double t, Eigen::Ref<Eigen::VectorXd> phi, Triplets* jac) const = 0;
+  /// Appends scale · ∂(Φ_qᵀ λ)/∂q (only nonlinear constraints have one).
+  virtual void AddMultiplierHessian(const Eigen::VectorXd& q, const Eigen::Ref<const Eigen::VectorXd>& lambda,
+                                    double scale, Triplets* H) const {
+    (void)q, (void)lambda, (void)scale, (void)H;
+  }
+};
+
+/// External load Q(q) (global coordinates), scaled by the load factor.
+class Load {
+ public:
+  virtual ~Load() = default;
+  /// Adds factor·Q to Q; appends factor·∂Q/∂q to dQ if non-null.
+  virtual void Add(const Eigen::VectorXd& q, double factor, Eigen::VectorXd* Q, Triplets* dQ) const = 0;
+  /// Potential energy (−work) for conservative loads; NaN for non-conservative ones.
+  virtual double Potential(const Eigen::VectorXd& q, double factor) const = 0;
+};
+
+struct Energies {
+  double kinetic = 0.0;
+  double strain = 0.0;
+  double gravity = 0.0;   ///< −∫ρ g·r dV
+  double loads = 0.0;     ///< potential of conservative loads (NaN if any is not)
+  double total() const { return kinetic + strain + gravity + (loads == loads ? loads : 0.0); }
+};
+
+class Model : public DaeSystem {
+ public:
+  Model();
+  ~Model() override;
+
+  // ---------------- building ----------------
+  /// Adds a box body; returns its index. Its coordinates start at the reference configuration.
+  int AddBody(const BoxMeshSpec& mesh, const BodyOptions& options);
+  /// Adds n massless extra coordinates (rigid end plates, ...); returns the first global index.
+  int AddExtraCoordinates(const Eigen::VectorXd& initial);
+  void SetGravity(const Vec3& g) { gravity_ = g; }
+  const Vec3& gravity() const { return gravity_; }
+  void SetKind(int coordinate, CoordinateKind kind);
+  void Prescribe(int coordinate, Prescription p);
+  void AddConstraint(std::unique_ptr<Constraint> c);
+  void AddLoad(std::unique_ptr<Load> l);
+
+  /// Clamps the nodes of `layer` to their current values (all 12 coordinates each).
+  void ClampLayer(int body, int layer);
+  /// Fixes the position of one node (a spherical joint to ground); two on a line make a hinge.
+  void PinNode(int body, int node);
+
+  /// Builds the unknown numbering, sparsity pattern and per-length tables. Call after building
+  /// and after every change of kinds; solvers call it when needed.
+  void Finalize();
+  bool finalized() const { return finalized_; }
+
+  // ---------------- access ----------------
+  int num_bodies() const { return static_cast<int>(bodies_.size()); }
+  const BoxMesh& mesh(int body) const;
+  const SolidElement& element(int body) const;
+  int body_offset(int body) const;   ///< first global coordinate of the body
+  int num_coordinates() const { return static_cast<int>(q_.size()); }
+  CoordinateKind kind(int coordinate) const { return kind_[coordinate]; }
+
+  /// Global coordinates, velocities and accelerations (solvers keep them in step).
+  const Eigen::VectorXd& q() const { return q_; }
+  const Eigen::VectorXd& v() const { return v_; }
+  const Eigen::VectorXd& a() const { return a_; }
+  Eigen::VectorXd& upd_q() { return q_; }
+  Eigen::VectorXd& upd_v() { return v_; }
+  Eigen::VectorXd& upd_a() { return a_; }
+
+  /// Unknown ↔ global maps.
+  const std::vector<int>& unknown_to_global() const { return unknown_to_global_; }
+  Eigen::VectorXd GatherUnknowns(const Eigen::VectorXd& global) const;
+  void ScatterUnknowns(const Eigen::VectorXd& unknowns, Eigen::VectorXd* global) const;
+  /// Sets prescribed coordinates (q, v, a) at time t.
+  void ApplyPrescriptions(double t);
+
+  /// Position, and gradient ∂r/∂(x, y, h), of body material point (x, y, h) (x ∈ [0,W], y ∈ [0,H]).
+  Vec3 Position(int body, const Vec3& X) const;
+  Mat3 Gradient(int body, const Vec3& X) const;
+  /// Velocity of material point (x, y, h), including the material-coordinate rates.
+  Vec3 Velocity(int body, const Vec3& X) const;
+
+  Energies CalcEnergies() const;
+  /// Total mass of each body's elements (ρ·volume of its current material domain).
+  double BodyMass(int body) const;
+
+  // ---------------- DaeSystem ----------------
+  int num_unknowns() const override { return static_cast<int>(unknown_to_global_.size()); }
+  int num_multipliers() const override { return num_multipliers_; }
+  void Evaluate(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+                const Eigen::VectorXd& lambda, double cM, double cC, double cK, Eigen::VectorXd* r,
+                Eigen::VectorXd* phi, SparseMatrix* A, double* force_scale) override;
+  int pattern_version() const override { return pattern_version_; }
+  void GetState(Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const override;
+  void SetState(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) override;
+  void SetLoadFactor(double factor) override { load_factor_ = factor; }
+  double load_factor() const { return load_factor_; }
+
+  /// Evaluates Φ at the current global q (constraint check for sensors and tests).
+  Eigen::VectorXd ConstraintErrors(double t) const;
+
+  /// Number of element evaluations on the ALE (98-coordinate) path in the last Evaluate.
+  int last_ale_elements() const { return last_ale_elements_; }
+
+ private:
+  struct Body;
+  struct ElementPlan;
+  void BuildPattern();
+  int FindElement(int body, double h, double* zeta) const;
+
+  std::vector<std::unique_ptr<Body>> bodies_;
+  std::vector<std::unique_ptr<Constraint>> constraints_;
+  std::vector<std::unique_ptr<Load>> loads_;
+  std::vector<std::pair<int, Prescription>> prescriptions_;
+  Eigen::VectorXd q_, v_, a_;
+  std::vector<CoordinateKind> kind_;
+  std::vector<int> global_to_unknown_, unknown_to_global_;
+  std::vector<int> constraint_offset_;
+  int num_multipliers_ = 0;
+  Vec3 gravity_ = Vec3::Zero();
+  double load_factor_ = 1.0;
+  bool finalized_ = false;
+  int pattern_version_ = 0;
+  int last_ale_elements_ = 0;
+  SparseMatrix pattern_;  // (n + m)² with every entry any evaluation may write
+  std::vector<std::vector<int>> element_slots_;  // per (body, element): 98*98 value slots or −1
+};
+
+}  // namespace ale

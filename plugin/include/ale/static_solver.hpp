@@ -1,0 +1,39 @@
+// Statics with load stepping: F^e(q) − λ Q(q) + Φ_qᵀ μ = 0, Φ(q) = 0 for λ from 0 to 1.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "ale/dae_system.hpp"
+#include "ale/newton.hpp"
+
+namespace ale {
+
+struct StaticOptions {
+  int load_steps = 10;        ///< number of equal increments (fixed stepping), or initial count (adaptive)
+  bool adaptive = false;      ///< grow the increment when Newton converges easily, cut it on failure
+  double min_increment = 1e-7;
+  double max_increment = 0.25;
+  int target_iterations = 6;  ///< adaptive: iterations per step aimed at
+  int max_cuts = 40;          ///< halvings of a failing increment before giving up
+  NewtonOptions newton;
+  /// Called after every converged increment with the load factor reached and Newton iterations.
+  std::function<void(double lambda, int iterations)> on_step;
+  std::function<bool()> stop_requested;
+  void Validate() const;
+};
+
+struct StaticResult {
+  bool converged = false;
+  double lambda = 0.0;  ///< load factor reached
+  int steps = 0;
+  long newton_iterations = 0;
+  int cuts = 0;
+  std::string message;
+};
+
+/// Runs the load stepping from the system's current state (which must be in equilibrium at λ = 0).
+/// On failure the state of the last converged increment is kept.
+StaticResult SolveStatic(DaeSystem& system, const StaticOptions& options);
+
+}  // namespace ale

@@ -1,0 +1,186 @@
+#include "ale/generalized_alpha.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "ale/errors.hpp"
+
+namespace ale {
+
+void GeneralizedAlphaOptions::Validate() const {
+  ThrowIfNotFinite("ale::GeneralizedAlphaOptions", "rho_inf", rho_inf);
+  ThrowIfNot(rho_inf >= 0.0 && rho_inf <= 1.0, "ale::GeneralizedAlphaOptions", "rho_inf", rho_inf,
+             "must lie in [0, 1]");
+  ThrowIfNot(max_halvings >= 0 && max_halvings <= 60, "ale::GeneralizedAlphaOptions", "max_halvings", max_halvings,
+             "must be in 0..60");
+  newton.Validate();
+}
+
+GeneralizedAlphaParameters GeneralizedAlphaParameters::FromRhoInf(double r) {
+  GeneralizedAlphaParameters p;
+  p.alpha_m = (2.0 * r - 1.0) / (r + 1.0);
+  p.alpha_f = r / (r + 1.0);
+  p.gamma = 0.5 - p.alpha_m + p.alpha_f;
+  p.beta = 0.25 * (p.gamma + 0.5) * (p.gamma + 0.5);
+  return p;
+}
+
+GeneralizedAlpha::GeneralizedAlpha(DaeSystem& system, const GeneralizedAlphaOptions& options)
+    : sys_(system), opt_(options), kkt_(options.newton.linear_solver) {
+  opt_.Validate();
+  p_ = GeneralizedAlphaParameters::FromRhoInf(opt_.rho_inf);
+}
+
+void GeneralizedAlpha::Initialize(double t0) {
+  t_ = t0;
+  Eigen::VectorXd a0;
+  sys_.GetState(&q_, &v_, &a0);
+  const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
+  const Eigen::VectorXd zero_a = Eigen::VectorXd::Zero(n), zero_l = Eigen::VectorXd::Zero(m);
+  Eigen::VectorXd r, phi;
+  sys_.Evaluate(t_, q_, v_, zero_a, zero_l, 1.0, 0.0, 0.0, &r, &phi, &A_, nullptr);
+  if (!kkt_.Factorize(&A_, n, sys_.pattern_version())) {
+    throw ComputationError("ale::GeneralizedAlpha::Initialize: the mass matrix (with constraints) is singular at t = " +
+                           std::to_string(t0) + "; check that every free coordinate carries mass or is constrained");
+  }
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n + m);
+  b.head(n) = -r;
+  const Eigen::VectorXd x = kkt_.Solve(b);
+  qdd_ = x.head(n);
+  lambda_ = x.tail(m);
+  a_ = qdd_;
+  sys_.SetState(t_, q_, v_, qdd_);
+}
+
+void GeneralizedAlpha::Reset(double t, const Eigen::VectorXd& qdd, const Eigen::VectorXd& a_pseudo,
+                             const Eigen::VectorXd& lambda) {
+  t_ = t;
+  Eigen::VectorXd dummy;
+  sys_.GetState(&q_, &v_, &dummy);
+  qdd_ = qdd;
+  a_ = a_pseudo;
+  lambda_ = lambda;
+}
+
+bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why) {
+  const auto& P = p_;
+  const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
+  const double t1 = t_ + h;
+  // Predictor with q̈_{n+1} = q̈_n.
+  Eigen::VectorXd qdd = qdd_;
+  Eigen::VectorXd a = (P.alpha_f * qdd_ + (1.0 - P.alpha_f) * qdd - P.alpha_m * a_) / (1.0 - P.alpha_m);
+  Eigen::VectorXd v = v_ + h * ((1.0 - P.gamma) * a_ + P.gamma * a);
+  Eigen::VectorXd q = q_ + h * v_ + h * h * ((0.5 - P.beta) * a_ + P.beta * a);
+  Eigen::VectorXd lam = lambda_;
+  // Newton in Δq: Δq̇ = γ' Δq, Δq̈ = β' Δq; the equations are divided by β'.
+  const double beta_p = (1.0 - P.alpha_m) / (h * h * P.beta * (1.0 - P.alpha_f));
+  const double gamma_p = P.gamma / (h * P.beta);
+  const double cM = 1.0, cC = gamma_p / beta_p, cK = 1.0 / beta_p;
+  Eigen::VectorXd r, phi;
+  double scale = 0.0, inc = 1.0;
+  int since_factor = opt_.newton.reuse_tangent;  // forces a factorisation first
+  double last_res = 1e300;
+  for (int it = 0; it <= opt_.newton.max_iterations; ++it) {
+    const bool refactor = since_factor >= opt_.newton.reuse_tangent;
+    sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, refactor ? &A_ : nullptr, &scale);
+    if (!AllFinite(r) || !AllFinite(phi)) {
+      *why = "non-finite residual";
+      return false;
+    }
+    NewtonCheck chk;
+    chk.force_residual = r.norm() / std::max(scale, 1e-300);
+    if (refactor) diag_ = Diagonal(A_, n);
+    chk.jacobi_residual = JacobiScaledResidual(diag_, r, cK) / (1.0 + q.lpNorm<Eigen::Infinity>());
+    chk.constraint = m ? phi.lpNorm<Eigen::Infinity>() : 0.0;
+    chk.increment = inc;
+    const double res = chk.force_residual;
+    if (chk.Converged(opt_.newton, it)) {
+      *iterations = it;
+      t_ = t1;
+      q_ = q;
+      v_ = v;
+      qdd_ = qdd;
+      a_ = a;
+      lambda_ = lam;
+      sys_.SetState(t_, q_, v_, qdd_);
+      return true;
+    }
+    if (it == opt_.newton.max_iterations) break;
+    if (!refactor && res > 0.5 * last_res && it > 0) {
+      // modified Newton stalls: refactorise now
+      sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, &A_, &scale);
+      since_factor = opt_.newton.reuse_tangent;
+    }
+    last_res = res;
+    if (since_factor >= opt_.newton.reuse_tangent) {
+      if (!kkt_.Factorize(&A_, n, sys_.pattern_version())) {
+        *why = "singular iteration matrix";
+        return false;
+      }
+      since_factor = 0;
+    }
+    ++since_factor;
+    Eigen::VectorXd b(n + m);
+    b.head(n) = -cK * r;
+    b.tail(m) = -phi;
+    const Eigen::VectorXd dx = kkt_.Solve(b);
+    if (!AllFinite(dx)) {
+      *why = "non-finite Newton increment";
+      return false;
+    }
+    const auto dq = dx.head(n);
+    q += dq;
+    v += gamma_p * dq;
+    qdd += beta_p * dq;
+    a += (1.0 - P.alpha_f) / (1.0 - P.alpha_m) * beta_p * dq;
+    lam += beta_p * dx.tail(m);
+    inc = dq.lpNorm<Eigen::Infinity>() / (1.0 + q.lpNorm<Eigen::Infinity>());
+  }
+  std::ostringstream os;
+  os << "Newton did not converge in " << opt_.newton.max_iterations << " iterations";
+  *why = os.str();
+  return false;
+}
+
+StepReport GeneralizedAlpha::Step(double h) {
+  ThrowIfNotPositive("ale::GeneralizedAlpha::Step", "h", h);
+  StepReport rep;
+  const double t_end = t_ + h;
+  double hs = h;
+  int level = 0;
+  rep.h_used = h;
+  while (t_ < t_end - 1e-12 * h) {
+    const double step = std::min(hs, t_end - t_);
+    int iters = 0;
+    std::string why;
+    const Eigen::VectorXd q0 = q_, v0 = v_, qdd0 = qdd_, a0 = a_, l0 = lambda_;
+    if (TryStep(step, &iters, &why)) {
+      rep.newton_iterations += iters;
+      ++rep.substeps;
+      rep.h_used = std::min(rep.h_used, step);
+      if (level > 0 && rep.substeps % 2 == 0) {  // grow back after two good sub-steps
+        hs *= 2.0;
+        --level;
+      }
+      continue;
+    }
+    rep.newton_iterations += opt_.newton.max_iterations;
+    ++rep.rejections;
+    q_ = q0, v_ = v0, qdd_ = qdd0, a_ = a0, lambda_ = l0;
+    sys_.SetState(t_, q_, v_, qdd_);
+    if (++level > opt_.max_halvings) {
+      std::ostringstream os;
+      os << "time step failed at t = " << t_ << " after " << opt_.max_halvings << " halvings (h = " << step
+         << "): " << why << ". Consider a smaller dt or more damping (rho_inf < 1).";
+      rep.message = os.str();
+      rep.ok = false;
+      return rep;
+    }
+    hs = 0.5 * step;
+  }
+  rep.ok = true;
+  return rep;
+}
+
+}  // namespace ale

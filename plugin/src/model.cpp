@@ -1,0 +1,517 @@
+// Model: sparse assembly of the ALE–ANCF bodies, constraints and loads (seed Eq. 26).
+#include <Eigen/Dense>
+
+#include "ale/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ale/errors.hpp"
+#include "ale/shape_functions.hpp"
+
+namespace ale {
+
+void BodyOptions::Validate() const {
+  material.Validate();
+  element.Validate();
+  ThrowIfNotFinite("ale::BodyOptions", "mass_damping", mass_damping);
+  ThrowIfNot(mass_damping >= 0.0, "ale::BodyOptions", "mass_damping", mass_damping, "must be >= 0 [1/s]");
+}
+
+struct Model::Body {
+  BoxMesh mesh;
+  SolidElement element;
+  BodyOptions options;
+  int offset = 0;
+  // Fixed-length tables shared by elements of (numerically) the same length.
+  std::vector<std::shared_ptr<const FixedLengthTables>> tables;
+  std::vector<const FixedLengthTables*> element_table;  // null for ALE elements
+  Body(const BoxMeshSpec& s, const BodyOptions& o)
+      : mesh(s), element(mesh.element_a(), mesh.element_b(), o.material, o.element), options(o) {}
+  const FixedLengthTables* TableFor(double c) {
+    for (const auto& t : tables)
+      if (std::abs(t->c() - c) <= 1e-12 * c) return t.get();
+    tables.push_back(element.MakeFixedLength(c));
+    return tables.back().get();
+  }
+};
+
+Model::Model() = default;
+Model::~Model() = default;
+
+int Model::AddBody(const BoxMeshSpec& mesh, const BodyOptions& options) {
+  options.Validate();
+  auto body = std::make_unique<Body>(mesh, options);
+  const int extra_start = bodies_.empty() ? 0 : bodies_.back()->offset + bodies_.back()->mesh.num_coordinates();
+  const int n_extra = static_cast<int>(q_.size()) - extra_start;
+  if (n_extra > 0) {
+    throw InvalidArgument("ale::Model::AddBody: add every body before extra coordinates (" +
+                          std::to_string(n_extra) + " extra coordinates exist)");
+  }
+  body->offset = extra_start;
+  const int nb = body->mesh.num_coordinates();
+  q_.conservativeResize(extra_start + nb);
+  q_.tail(nb) = body->mesh.ReferenceCoordinates();
+  v_.conservativeResize(extra_start + nb);
+  v_.tail(nb).setZero();
+  a_.conservativeResize(extra_start + nb);
+  a_.tail(nb).setZero();
+  for (int i = 0; i < nb; ++i) kind_.push_back(CoordinateKind::kFree);
+  for (int l = 0; l < body->mesh.num_layers(); ++l) kind_[extra_start + body->mesh.layer_coordinate(l)] = CoordinateKind::kFixed;
+  bodies_.push_back(std::move(body));
+  finalized_ = false;
+  return num_bodies() - 1;
+}
+
+int Model::AddExtraCoordinates(const Eigen::VectorXd& initial) {
+  const int first = static_cast<int>(q_.size());
+  q_.conservativeResize(first + initial.size());
+  v_.conservativeResize(first + initial.size());
+  a_.conservativeResize(first + initial.size());
+  q_.tail(initial.size()) = initial;
+  v_.tail(initial.size()).setZero();
+  a_.tail(initial.size()).setZero();
+  for (int i = 0; i < initial.size(); ++i) kind_.push_back(CoordinateKind::kFree);
+  finalized_ = false;
+  return first;
+}
+
+void Model::SetKind(int coordinate, CoordinateKind kind) {
+  ThrowIfNot(coordinate >= 0 && coordinate < num_coordinates(), "ale::Model::SetKind", "coordinate", coordinate,
+             "is out of range");
+  kind_[coordinate] = kind;
+  finalized_ = false;
+}
+
+void Model::Prescribe(int coordinate, Prescription p) {
+  SetKind(coordinate, CoordinateKind::kPrescribed);
+  prescriptions_.emplace_back(coordinate, std::move(p));
+}
+
+void Model::AddConstraint(std::unique_ptr<Constraint> c) {
+  constraints_.push_back(std::move(c));
+  finalized_ = false;
+}
+void Model::AddLoad(std::unique_ptr<Load> l) {
+  loads_.push_back(std::move(l));
+  finalized_ = false;
+}
+
+const BoxMesh& Model::mesh(int body) const { return bodies_.at(body)->mesh; }
+const SolidElement& Model::element(int body) const { return bodies_.at(body)->element; }
+int Model::body_offset(int body) const { return bodies_.at(body)->offset; }
+
+void Model::ClampLayer(int body, int layer) {
+  const Body& b = *bodies_.at(body);
+  for (int n : b.mesh.LayerNodes(layer))
+    for (int k = 0; k < 12; ++k) SetKind(b.offset + b.mesh.node_coordinate(n, k), CoordinateKind::kFixed);
+}
+
+void Model::PinNode(int body, int node) {
+  const Body& b = *bodies_.at(body);
+  ThrowIfNot(node >= 0 && node < b.mesh.num_nodes(), "ale::Model::PinNode", "node", node, "is out of range");
+  for (int k = 0; k < 3; ++k) SetKind(b.offset + b.mesh.node_coordinate(node, k), CoordinateKind::kFixed);
+}
+
+void Model::Finalize() {
+  global_to_unknown_.assign(num_coordinates(), -1);
+  unknown_to_global_.clear();
+  for (int i = 0; i < num_coordinates(); ++i)
+    if (kind_[i] == CoordinateKind::kFree) {
+      global_to_unknown_[i] = static_cast<int>(unknown_to_global_.size());
+      unknown_to_global_.push_back(i);
+    }
+  for (const auto& [i, p] : prescriptions_)
+    if (kind_[i] != CoordinateKind::kPrescribed)
+      throw InvalidArgument("ale::Model::Finalize: coordinate " + std::to_string(i) +
+                            " has a prescription but is no longer prescribed");
+  constraint_offset_.clear();
+  num_multipliers_ = 0;
+  for (const auto& c : constraints_) {
+    constraint_offset_.push_back(num_multipliers_);
+    num_multipliers_ += c->num_equations();
+  }
+  for (auto& b : bodies_) {
+    b->element_table.assign(b->mesh.num_elements(), nullptr);
+    for (int e = 0; e < b->mesh.num_elements(); ++e) {
+      const auto layers = b->mesh.element_layers(e);
+      const int c1 = b->offset + b->mesh.layer_coordinate(layers[0]);
+      const int c2 = b->offset + b->mesh.layer_coordinate(layers[1]);
+      if (kind_[c1] == CoordinateKind::kFixed && kind_[c2] == CoordinateKind::kFixed) {
+        const double c = q_[c2] - q_[c1];
+        ThrowIfNot(c > 0.0, "ale::Model::Finalize", "element length", c, "must be positive");
+        b->element_table[e] = b->TableFor(c);
+      }
+    }
+  }
+  BuildPattern();
+  finalized_ = true;
+  ++pattern_version_;
+}
+
+Eigen::VectorXd Model::GatherUnknowns(const Eigen::VectorXd& global) const {
+  Eigen::VectorXd u(num_unknowns());
+  for (int i = 0; i < num_unknowns(); ++i) u[i] = global[unknown_to_global_[i]];
+  return u;
+}
+
+void Model::ScatterUnknowns(const Eigen::VectorXd& u, Eigen::VectorXd* global) const {
+  for (int i = 0; i < num_unknowns(); ++i) (*global)[unknown_to_global_[i]] = u[i];
+}
+
+void Model::GetState(Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const {
+  *q = GatherUnknowns(q_);
+  *v = GatherUnknowns(v_);
+  *a = GatherUnknowns(a_);
+}
+
+void Model::SetState(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) {
+  ApplyPrescriptions(t);
+  ScatterUnknowns(q, &q_);
+  ScatterUnknowns(v, &v_);
+  ScatterUnknowns(a, &a_);
+}
+
+void Model::ApplyPrescriptions(double t) {
+  for (const auto& [i, p] : prescriptions_) p(t, &q_[i], &v_[i], &a_[i]);
+}
+
+namespace {
+// Index of entry (row, col) in the compressed matrix, or −1.
+int Slot(const SparseMatrix& A, int row, int col) {
+  const int* begin = A.innerIndexPtr() + A.outerIndexPtr()[col];
+  const int* end = A.innerIndexPtr() + A.outerIndexPtr()[col + 1];
+  const int* it = std::lower_bound(begin, end, row);
+  return (it != end && *it == row) ? static_cast<int>(it - A.innerIndexPtr()) : -1;
+}
+void AddAt(SparseMatrix* A, int row, int col, double value) {
+  const int s = Slot(*A, row, col);
+  if (s < 0) throw ComputationError("ale::Model: internal error: entry outside the sparsity pattern");
+  A->valuePtr()[s] += value;
+}
+}  // namespace
+
+void Model::BuildPattern() {
+  const int n = num_unknowns(), m = num_multipliers_;
+  Triplets t;
+  for (const auto& b : bodies_)
+    for (int e = 0; e < b->mesh.num_elements(); ++e) {
+      const auto dofs = b->mesh.element_coordinates(e);
+      for (int i = 0; i < 98; ++i) {
+        const int ui = global_to_unknown_[b->offset + dofs[i]];
+        if (ui < 0) continue;
+        for (int j = 0; j < 98; ++j) {
+          const int uj = global_to_unknown_[b->offset + dofs[j]];
+          if (uj >= 0) t.emplace_back(ui, uj, 0.0);
+        }
+      }
+    }
+  for (int k = 0; k < static_cast<int>(constraints_.size()); ++k) {
+    Eigen::VectorXd phi(constraints_[k]->num_equations());
+    Triplets jac, hess;
+    constraints_[k]->Evaluate(q_, 0.0, phi, &jac);
+    for (const auto& j : jac) {
+      const int u = global_to_unknown_[j.col()];
+      if (u < 0) continue;
+      t.emplace_back(n + constraint_offset_[k] + j.row(), u, 0.0);
+      t.emplace_back(u, n + constraint_offset_[k] + j.row(), 0.0);
+    }
+    constraints_[k]->AddMultiplierHessian(q_, Eigen::VectorXd::Ones(constraints_[k]->num_equations()), 1.0, &hess);
+    for (const auto& h : hess) {
+      const int ui = global_to_unknown_[h.row()], uj = global_to_unknown_[h.col()];
+      if (ui >= 0 && uj >= 0) t.emplace_back(ui, uj, 0.0);
+    }
+  }
+  for (const auto& l : loads_) {
+    Eigen::VectorXd Q = Eigen::VectorXd::Zero(num_coordinates());
+    Triplets dq;
+    l->Add(q_, 1.0, &Q, &dq);
+    for (const auto& d : dq) {
+      const int ui = global_to_unknown_[d.row()], uj = global_to_unknown_[d.col()];
+      if (ui >= 0 && uj >= 0) t.emplace_back(ui, uj, 0.0);
+    }
+  }
+  // Diagonal entries always (multiplier rows included: keeps the pattern square and valid).
+  for (int i = 0; i < n + m; ++i) t.emplace_back(i, i, 0.0);
+  pattern_.resize(n + m, n + m);
+  pattern_.setFromTriplets(t.begin(), t.end());
+  pattern_.makeCompressed();
+  element_slots_.clear();
+  for (const auto& b : bodies_)
+    for (int e = 0; e < b->mesh.num_elements(); ++e) {
+      const auto dofs = b->mesh.element_coordinates(e);
+      std::vector<int> slots(98 * 98, -1);
+      for (int j = 0; j < 98; ++j) {
+        const int uj = global_to_unknown_[b->offset + dofs[j]];
+        if (uj < 0) continue;
+        for (int i = 0; i < 98; ++i) {
+          const int ui = global_to_unknown_[b->offset + dofs[i]];
+          if (ui >= 0) slots[98 * j + i] = Slot(pattern_, ui, uj);
+        }
+      }
+      element_slots_.push_back(std::move(slots));
+    }
+}
+
+void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd& vu, const Eigen::VectorXd& au,
+                     const Eigen::VectorXd& lambda, double cM, double cC, double cK, Eigen::VectorXd* r,
+                     Eigen::VectorXd* phi, SparseMatrix* A, double* force_scale) {
+  if (!finalized_) throw InvalidArgument("ale::Model::Evaluate: call Finalize() after changing the model");
+  ApplyPrescriptions(t);
+  ScatterUnknowns(qu, &q_);
+  ScatterUnknowns(vu, &v_);
+  ScatterUnknowns(au, &a_);
+  const int N = num_coordinates(), n = num_unknowns();
+  Eigen::VectorXd R = Eigen::VectorXd::Zero(N);
+  double scale2 = 0.0;
+  if (A) {
+    if (A->rows() != pattern_.rows() || A->nonZeros() != pattern_.nonZeros()) *A = pattern_;
+    std::fill(A->valuePtr(), A->valuePtr() + A->nonZeros(), 0.0);
+  }
+  last_ale_elements_ = 0;
+  int slot_index = 0;
+  for (const auto& bp : bodies_) {
+    Body& b = *bp;
+    const double alpha = b.options.mass_damping;
+    for (int e = 0; e < b.mesh.num_elements(); ++e, ++slot_index) {
+      const auto dofs = b.mesh.element_coordinates(e);
+      Vec98 q, v, acc;
+      for (int i = 0; i < 98; ++i) {
+        q[i] = q_[b.offset + dofs[i]];
+        v[i] = v_[b.offset + dofs[i]];
+        acc[i] = a_[b.offset + dofs[i]];
+      }
+      const std::vector<int>& slots = element_slots_[slot_index];
+      if (const FixedLengthTables* tab = b.element_table[e]) {
+        // Conventional ANCF: constant M = M_c ⊗ I3, no ALE terms (notes §4).
+        const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v), ae = NodalVectors(acc);
+        Vec96 f;
+        Mat96 K, Rv;
+        const bool damped = b.options.element.stiffness_damping > 0.0;
+        if (A) {
+          b.element.CalcElasticForceAndTangent(*tab, ee, &ve, &f, &K, damped ? &Rv : nullptr);
+        } else {
+          b.element.CalcElasticForce(*tab, ee, &ve, &f);
+        }
+        const Mat32& Mc = tab->compact_mass();
+        Mat3x32 inertia = (ae + alpha * ve) * Mc;  // M_c symmetric
+        Mat3x32 grav = (load_factor_ * gravity_) * tab->mass_moment().transpose();
+        const Eigen::Map<const Vec96> fin(inertia.data()), fg(grav.data());
+        const Vec96 re = fin + f - fg;
+        scale2 += f.squaredNorm() + fg.squaredNorm() + fin.squaredNorm();
+        for (int i = 0; i < 96; ++i) R[b.offset + dofs[i]] += re[i];
+        if (A) {
+          double* val = A->valuePtr();
+          const double cm = cM + cC * alpha;
+          for (int j = 0; j < 96; ++j)
+            for (int i = 0; i < 96; ++i) {
+              const int s = slots[98 * j + i];
+              if (s < 0) continue;
+              double x = cK * K(i, j);
+              if (i % 3 == j % 3) x += cm * Mc(i / 3, j / 3);
+              if (damped) x += cC * Rv(i, j);
+              val[s] += x;
+            }
+        }
+      } else {
+        ++last_ale_elements_;
+        const InertiaTables it = b.element.CalcInertiaTables(q[kH2] - q[kH1]);
+        Mat98 M, K, dMa, dMv, dFa, dFad, dQ;
+        Vec98 fe, Fa, Q;
+        b.element.CalcMassMatrix(it, q, &M);
+        b.element.CalcAleElasticForce(q, &fe, A ? &K : nullptr);
+        b.element.CalcInertialForce(it, q, v, &Fa, A ? &dFa : nullptr, A ? &dFad : nullptr);
+        b.element.CalcGravityForce(it, q, load_factor_ * gravity_, &Q, A ? &dQ : nullptr);
+        const Vec98 fin = M * (acc + alpha * v);
+        const Vec98 re = fin + fe + Fa - Q;
+        scale2 += fe.squaredNorm() + Q.squaredNorm() + fin.squaredNorm() + Fa.squaredNorm();
+        for (int i = 0; i < 98; ++i) R[b.offset + dofs[i]] += re[i];
+        if (A) {
+          b.element.CalcMassTimesVectorJacobian(it, q, acc, &dMa);
+          if (alpha != 0.0) {
+            b.element.CalcMassTimesVectorJacobian(it, q, v, &dMv);
+          } else {
+            dMv.setZero();
+          }
+          const Mat98 J = cM * M + cC * (dFad + alpha * M) + cK * (dMa + K + dFa + alpha * dMv - dQ);
+          double* val = A->valuePtr();
+          for (int j = 0; j < 98; ++j)
+            for (int i = 0; i < 98; ++i) {
+              const int s = slots[98 * j + i];
+              if (s >= 0) val[s] += J(i, j);
+            }
+        }
+      }
+    }
+  }
+  // External loads.
+  {
+    Eigen::VectorXd Q = Eigen::VectorXd::Zero(N);
+    Triplets dq;
+    for (const auto& l : loads_) l->Add(q_, load_factor_, &Q, A ? &dq : nullptr);
+    R -= Q;
+    scale2 += Q.squaredNorm();
+    if (A)
+      for (const auto& d : dq) {
+        const int ui = global_to_unknown_[d.row()], uj = global_to_unknown_[d.col()];
+        if (ui >= 0 && uj >= 0) AddAt(A, ui, uj, -cK * d.value());
+      }
+  }
+  // Constraints: Φ, Φ_qᵀ λ, and the blocks of the iteration matrix.
+  if (phi) phi->resize(num_multipliers_);
+  for (int k = 0; k < static_cast<int>(constraints_.size()); ++k) {
+    const int ne = constraints_[k]->num_equations(), off = constraint_offset_[k];
+    Eigen::VectorXd ph(ne);
+    Triplets jac, hess;
+    constraints_[k]->Evaluate(q_, t, ph, &jac);
+    if (phi) phi->segment(off, ne) = ph;
+    for (const auto& j : jac) {
+      R[j.col()] += j.value() * lambda[off + j.row()];
+      const int u = global_to_unknown_[j.col()];
+      if (A && u >= 0) {
+        AddAt(A, n + off + j.row(), u, j.value());
+        AddAt(A, u, n + off + j.row(), j.value());
+      }
+    }
+    if (A) {
+      constraints_[k]->AddMultiplierHessian(q_, lambda.segment(off, ne), cK, &hess);
+      for (const auto& h : hess) {
+        const int ui = global_to_unknown_[h.row()], uj = global_to_unknown_[h.col()];
+        if (ui >= 0 && uj >= 0) AddAt(A, ui, uj, h.value());
+      }
+    }
+  }
+  if (r) {
+    r->resize(n);
+    for (int i = 0; i < n; ++i) (*r)[i] = R[unknown_to_global_[i]];
+  }
+  if (force_scale) {
+    // Floor at the round-off level of the elastic forces: residual noise of ~1e-12·E·A was
+    // measured on unloaded beams, so with residual_tol = 1e-8 a floor of 1e-4·E·A keeps the
+    // relative test meaningful for tiny loads (it then asks for strain-level accuracy 1e-12).
+    double floor = 0.0;
+    for (const auto& b : bodies_) floor += 1e-4 * b->options.material.E * b->mesh.spec().width * b->mesh.spec().height;
+    *force_scale = std::sqrt(scale2 + floor * floor);
+  }
+}
+
+Eigen::VectorXd Model::ConstraintErrors(double t) const {
+  Eigen::VectorXd phi(num_multipliers_);
+  for (int k = 0; k < static_cast<int>(constraints_.size()); ++k) {
+    Eigen::VectorXd ph(constraints_[k]->num_equations());
+    constraints_[k]->Evaluate(q_, t, ph, nullptr);
+    phi.segment(constraint_offset_[k], ph.size()) = ph;
+  }
+  return phi;
+}
+
+int Model::FindElement(int body, double h, double* zeta) const {
+  const Body& b = *bodies_.at(body);
+  const int nl = b.mesh.num_layers();
+  const auto H = [&](int l) { return q_[b.offset + b.mesh.layer_coordinate(l)]; };
+  ThrowIfNot(h >= H(0) - 1e-12 && h <= H(nl - 1) + 1e-12, "ale::Model::Position", "h", h,
+             "lies outside the body's current material domain");
+  int iz = 0;
+  while (iz < nl - 2 && h > H(iz + 1)) ++iz;
+  *zeta = (2.0 * h - H(iz) - H(iz + 1)) / (H(iz + 1) - H(iz));
+  return iz;
+}
+
+namespace {
+struct PointEval {
+  std::array<int, 98> dofs;
+  MaterialPointShape shape;
+};
+}  // namespace
+
+static PointEval EvalPoint(const BoxMesh& mesh, const Eigen::VectorXd& q, int offset, const Vec3& X, int iz) {
+  int ix, iy;
+  double xi, eta;
+  mesh.LocateInSection(X[0], X[1], &ix, &iy, &xi, &eta);
+  PointEval p;
+  const int e = mesh.element(ix, iy, iz);
+  p.dofs = mesh.element_coordinates(e);
+  const double h1 = q[offset + p.dofs[96]], h2 = q[offset + p.dofs[97]];
+  const double a = mesh.element_a(), b = mesh.element_b();
+  p.shape = EvaluateShape(a, b, h1, h2, 0.5 * (xi + 1.0) * a, 0.5 * (eta + 1.0) * b, X[2]);
+  return p;
+}
+
+Vec3 Model::Position(int body, const Vec3& X) const {
+  double zeta;
+  const int iz = FindElement(body, X[2], &zeta);
+  const Body& b = *bodies_[body];
+  const PointEval p = EvalPoint(b.mesh, q_, b.offset, X, iz);
+  Vec3 r = Vec3::Zero();
+  for (int A = 0; A < 32; ++A) r += p.shape.S[A] * Vec3(q_[b.offset + p.dofs[3 * A]], q_[b.offset + p.dofs[3 * A + 1]], q_[b.offset + p.dofs[3 * A + 2]]);
+  return r;
+}
+
+Mat3 Model::Gradient(int body, const Vec3& X) const {
+  double zeta;
+  const int iz = FindElement(body, X[2], &zeta);
+  const Body& b = *bodies_[body];
+  const PointEval p = EvalPoint(b.mesh, q_, b.offset, X, iz);
+  Mat3 F = Mat3::Zero();
+  for (int A = 0; A < 32; ++A) {
+    const Vec3 eA(q_[b.offset + p.dofs[3 * A]], q_[b.offset + p.dofs[3 * A + 1]], q_[b.offset + p.dofs[3 * A + 2]]);
+    F += eA * p.shape.D.row(A);
+  }
+  return F;
+}
+
+Vec3 Model::Velocity(int body, const Vec3& X) const {
+  double zeta;
+  const int iz = FindElement(body, X[2], &zeta);
+  const Body& b = *bodies_[body];
+  const PointEval p = EvalPoint(b.mesh, q_, b.offset, X, iz);
+  Vec3 rd = Vec3::Zero();
+  const double hd[2] = {v_[b.offset + p.dofs[96]], v_[b.offset + p.dofs[97]]};
+  for (int A = 0; A < 32; ++A) {
+    const int i = b.offset + p.dofs[3 * A];
+    const Vec3 eA(q_[i], q_[i + 1], q_[i + 2]), vA(v_[i], v_[i + 1], v_[i + 2]);
+    rd += p.shape.S[A] * vA + (hd[0] * p.shape.S_h[0][A] + hd[1] * p.shape.S_h[1][A]) * eA;
+  }
+  return rd;
+}
+
+Energies Model::CalcEnergies() const {
+  Energies en;
+  for (const auto& bp : bodies_) {
+    const Body& b = *bp;
+    for (int e = 0; e < b.mesh.num_elements(); ++e) {
+      const auto dofs = b.mesh.element_coordinates(e);
+      Vec98 q, v;
+      for (int i = 0; i < 98; ++i) {
+        q[i] = q_[b.offset + dofs[i]];
+        v[i] = v_[b.offset + dofs[i]];
+      }
+      if (const FixedLengthTables* tab = b.element_table[e]) {
+        const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v);
+        en.kinetic += 0.5 * (ve * tab->compact_mass()).cwiseProduct(ve).sum();
+        en.strain += b.element.CalcStrainEnergy(*tab, ee);
+        en.gravity -= gravity_.dot(ee * tab->mass_moment());
+      } else {
+        const InertiaTables it = b.element.CalcInertiaTables(q[kH2] - q[kH1]);
+        en.kinetic += b.element.CalcKineticEnergy(it, q, v);
+        en.strain += b.element.CalcAleStrainEnergy(q);
+        en.gravity += b.element.CalcGravityPotential(it, q, gravity_);
+      }
+    }
+  }
+  for (const auto& l : loads_) en.loads += l->Potential(q_, load_factor_);
+  return en;
+}
+
+double Model::BodyMass(int body) const {
+  const Body& b = *bodies_.at(body);
+  double m = 0.0;
+  for (int e = 0; e < b.mesh.num_elements(); ++e) {
+    const auto layers = b.mesh.element_layers(e);
+    const double c = q_[b.offset + b.mesh.layer_coordinate(layers[1])] - q_[b.offset + b.mesh.layer_coordinate(layers[0])];
+    m += b.options.material.rho * b.mesh.element_a() * b.mesh.element_b() * c;
+  }
+  return m;
+}
+
+}  // namespace ale

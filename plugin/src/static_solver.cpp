@@ -1,0 +1,141 @@
+#include "ale/static_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include "ale/errors.hpp"
+
+namespace ale {
+
+void StaticOptions::Validate() const {
+  ThrowIfNot(load_steps >= 1 && load_steps <= 10000000, "ale::StaticOptions", "load_steps", load_steps,
+             "must be in 1..1e7");
+  ThrowIfNotPositive("ale::StaticOptions", "min_increment", min_increment);
+  ThrowIfNotPositive("ale::StaticOptions", "max_increment", max_increment);
+  ThrowIfNot(target_iterations >= 1, "ale::StaticOptions", "target_iterations", target_iterations, "must be >= 1");
+  ThrowIfNot(max_cuts >= 0, "ale::StaticOptions", "max_cuts", max_cuts, "must be >= 0");
+  newton.Validate();
+}
+
+namespace {
+
+// Newton at a fixed load factor; returns iterations (≥ 0) or −1 on failure (state untouched then).
+int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, Eigen::VectorXd* q, Eigen::VectorXd* mu,
+             std::string* why) {
+  const int n = sys.num_unknowns(), m = sys.num_multipliers();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd r, phi, qt = *q, mt = *mu;
+  SparseMatrix A;
+  double scale = 0.0, inc = 1.0;
+  for (int it = 0; it <= opt.max_iterations; ++it) {
+    sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
+    if (!AllFinite(r) || !AllFinite(phi)) {
+      *why = "non-finite residual";
+      return -1;
+    }
+    NewtonCheck chk;
+    chk.force_residual = r.norm() / std::max(scale, 1e-300);
+    const Eigen::VectorXd diag = Diagonal(A, n);
+    chk.jacobi_residual = JacobiScaledResidual(diag, r, 1.0) / (1.0 + qt.lpNorm<Eigen::Infinity>());
+    chk.constraint = m ? phi.lpNorm<Eigen::Infinity>() : 0.0;
+    chk.increment = inc;
+    if (std::getenv("ALE_DEBUG_NEWTON"))
+      std::fprintf(stderr, "  newton %d res %.3e jac %.3e con %.3e inc %.3e scale %.3e\n", it, chk.force_residual,
+                   chk.jacobi_residual, chk.constraint, inc, scale);
+    if (chk.Converged(opt, it)) {
+      *q = qt;
+      *mu = mt;
+      return it;
+    }
+    if (it == opt.max_iterations) break;
+    if (!kkt.Factorize(&A, n, sys.pattern_version())) {
+      *why = "singular iteration matrix";
+      return -1;
+    }
+    Eigen::VectorXd b(n + m);
+    b.head(n) = -r;
+    b.tail(m) = -phi;
+    const Eigen::VectorXd dx = kkt.Solve(b);
+    if (!AllFinite(dx)) {
+      *why = "non-finite Newton increment";
+      return -1;
+    }
+    qt += dx.head(n);
+    mt += dx.tail(m);
+    inc = dx.head(n).lpNorm<Eigen::Infinity>() / (1.0 + qt.lpNorm<Eigen::Infinity>());
+  }
+  std::ostringstream os;
+  os << "no convergence in " << opt.max_iterations << " iterations";
+  *why = os.str();
+  return -1;
+}
+
+}  // namespace
+
+StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
+  opt.Validate();
+  StaticResult res;
+  KktSolver kkt(opt.newton.linear_solver);
+  Eigen::VectorXd q, v, a;
+  sys.GetState(&q, &v, &a);
+  Eigen::VectorXd mu = Eigen::VectorXd::Zero(sys.num_multipliers());
+  double lambda = 0.0;
+  double dl = 1.0 / opt.load_steps;
+  int consecutive_cuts = 0;
+  while (lambda < 1.0 - 1e-14) {
+    if (opt.stop_requested && opt.stop_requested()) {
+      res.message = "stopped on request";
+      break;
+    }
+    double step = std::min(dl, 1.0 - lambda);
+    if (!opt.adaptive) {  // fixed stepping: land on the grid of load_steps equal increments
+      const double nominal = 1.0 / opt.load_steps;
+      const double next = std::min(1.0, (std::floor(lambda / nominal + 1e-9) + 1.0) * nominal);
+      step = std::min(step, next - lambda);
+    }
+    sys.SetLoadFactor(lambda + step);
+    std::string why;
+    Eigen::VectorXd qt = q, mt = mu;
+    const int iters = NewtonAt(sys, kkt, opt.newton, &qt, &mt, &why);
+    if (iters < 0) {
+      res.newton_iterations += opt.newton.max_iterations;
+      ++res.cuts;
+      if (++consecutive_cuts > opt.max_cuts || step * 0.5 < opt.min_increment) {
+        std::ostringstream os;
+        os << "statics failed at load factor " << lambda + step << " (increment " << step << "): " << why
+           << "; last converged load factor " << lambda << ". Consider more load_steps.";
+        res.message = os.str();
+        sys.SetLoadFactor(lambda);
+        sys.SetState(0.0, q, v, a);
+        res.lambda = lambda;
+        return res;
+      }
+      dl = 0.5 * step;
+      continue;
+    }
+    consecutive_cuts = 0;
+    q = qt;
+    mu = mt;
+    lambda += step;
+    if (std::abs(lambda - 1.0) < 1e-12) lambda = 1.0;
+    ++res.steps;
+    res.newton_iterations += iters;
+    sys.SetState(0.0, q, v, a);
+    if (opt.on_step) opt.on_step(lambda, iters);
+    if (opt.adaptive) {
+      const double f = std::sqrt(static_cast<double>(opt.target_iterations) / std::max(iters, 1));
+      dl = std::clamp(step * std::clamp(f, 0.5, 2.0), opt.min_increment, opt.max_increment);
+    } else {
+      dl = std::min(2.0 * step, 1.0 / opt.load_steps);  // grow back to the nominal increment after a cut
+    }
+  }
+  res.lambda = lambda;
+  res.converged = lambda >= 1.0;
+  if (res.converged) res.message = "converged";
+  return res;
+}
+
+}  // namespace ale

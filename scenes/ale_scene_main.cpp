@@ -1,0 +1,244 @@
+// ale_scene: list, describe and run the scenes (public command-line contract, see --help).
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "run_output.hpp"
+#include "scene.hpp"
+
+namespace {
+
+using namespace ale::scenes;
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitUsage = 2;
+
+const char kUsage[] =
+    "usage: ale_scene list\n"
+    "       ale_scene describe SCENE\n"
+    "       ale_scene run SCENE [--set NAME=VALUE]... [--out DIR]\n"
+    "       ale_scene --help\n"
+    "\n"
+    "commands:\n"
+    "  list      print the scenes, one line each: NAME  SUMMARY\n"
+    "  describe  print the parameters of SCENE (type, default, unit, meaning, range) as JSON\n"
+    "  run       run SCENE; writes DIR/history.csv and DIR/summary.json (default DIR: out/SCENE)\n"
+    "\n"
+    "options of run:\n"
+    "  --set NAME=VALUE  override a parameter (repeatable; the last one of a name wins)\n"
+    "  --out DIR         output directory\n"
+    "\n"
+    "SIGINT/SIGTERM stop the scene at its next step (status \"interrupted\"); a second one aborts.\n"
+    "exit status: 0 ok, 1 scene failed, 2 bad command line or parameter, 130 interrupted\n";
+
+volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_stderr_tty = 0;
+
+extern "C" void OnStopSignal(int sig) {
+  if (g_stop) {  // second signal: give up at once
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_stop = 1;
+  if (g_stderr_tty) {
+    static const char msg[] =
+        "\nale_scene: stopping at the next step (signal again to abort)\n";
+    ssize_t r = ::write(STDERR_FILENO, msg, sizeof msg - 1);
+    (void)r;
+  }
+}
+
+void InstallStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+/// Prints the message (and a pointer to --help for command-line syntax errors); returns 2.
+int UsageError(const std::string& msg, bool hint = true) {
+  std::fprintf(stderr, "ale_scene: %s\n%s", msg.c_str(), hint ? "(see ale_scene --help)\n" : "");
+  return kExitUsage;
+}
+
+bool IsHelp(const std::string& a) { return a == "--help" || a == "-h"; }
+
+std::string SceneNames(const std::vector<std::unique_ptr<Scene>>& scenes) {
+  std::string s;
+  for (const auto& sc : scenes) s += (s.empty() ? "" : ", ") + sc->name();
+  return s.empty() ? "none" : s;
+}
+
+Scene* FindScene(const std::vector<std::unique_ptr<Scene>>& scenes, const std::string& name) {
+  for (const auto& sc : scenes) {
+    if (sc->name() == name) return sc.get();
+  }
+  return nullptr;
+}
+
+int CmdList(const std::vector<std::string>& rest) {
+  if (!rest.empty()) {
+    if (IsHelp(rest[0])) {
+      std::fputs(kUsage, stdout);
+      return kExitOk;
+    }
+    return UsageError("list: unexpected argument '" + rest[0] + "'");
+  }
+  for (const auto& sc : MakeAllScenes()) {
+    std::printf("%s  %s\n", sc->name().c_str(), sc->summary().c_str());
+  }
+  return kExitOk;
+}
+
+int CmdDescribe(const std::vector<std::string>& rest) {
+  if (!rest.empty() && IsHelp(rest[0])) {
+    std::fputs(kUsage, stdout);
+    return kExitOk;
+  }
+  if (rest.empty()) return UsageError("describe: missing SCENE");
+  if (rest.size() > 1) return UsageError("describe: unexpected argument '" + rest[1] + "'");
+  const auto scenes = MakeAllScenes();
+  const Scene* sc = FindScene(scenes, rest[0]);
+  if (!sc) {
+    return UsageError("unknown scene '" + rest[0] + "' (available: " + SceneNames(scenes) + ")",
+                      false);
+  }
+  std::fputs(DescribeJson(*sc).c_str(), stdout);
+  return kExitOk;
+}
+
+int CmdRun(const std::vector<std::string>& rest, const std::vector<std::string>& argv) {
+  std::string scene_name, out_dir;
+  bool have_scene = false, have_out = false;
+  std::map<std::string, std::string> overrides;
+
+  for (std::size_t i = 0; i < rest.size(); ++i) {
+    const std::string& a = rest[i];
+    if (IsHelp(a)) {
+      std::fputs(kUsage, stdout);
+      return kExitOk;
+    }
+    if (a == "--set" || a.rfind("--set=", 0) == 0) {
+      std::string kv;
+      if (a == "--set") {
+        if (i + 1 >= rest.size()) return UsageError("--set: missing argument NAME=VALUE");
+        kv = rest[++i];
+      } else {
+        kv = a.substr(6);
+      }
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        return UsageError("--set expects NAME=VALUE, got '" + kv + "'");
+      }
+      overrides[kv.substr(0, eq)] = kv.substr(eq + 1);
+    } else if (a == "--out" || a.rfind("--out=", 0) == 0) {
+      if (a == "--out") {
+        if (i + 1 >= rest.size()) return UsageError("--out: missing argument DIR");
+        out_dir = rest[++i];
+      } else {
+        out_dir = a.substr(6);
+      }
+      if (out_dir.empty()) return UsageError("--out: empty directory name");
+      have_out = true;
+    } else if (a.size() > 1 && a[0] == '-') {
+      return UsageError("run: unknown option '" + a + "'");
+    } else if (!have_scene) {
+      scene_name = a;
+      have_scene = true;
+    } else {
+      return UsageError("run: unexpected argument '" + a + "'");
+    }
+  }
+  if (!have_scene) return UsageError("run: missing SCENE");
+
+  const auto scenes = MakeAllScenes();
+  Scene* sc = FindScene(scenes, scene_name);
+  if (!sc) {
+    return UsageError(
+        "unknown scene '" + scene_name + "' (available: " + SceneNames(scenes) + ")", false);
+  }
+  ParamSet params;
+  try {
+    params = ParamSet(sc->params(), overrides);
+  } catch (const ParameterError& e) {
+    return UsageError("scene '" + scene_name + "': " + e.what(), false);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ale_scene: internal error in scene '%s': %s\n", scene_name.c_str(),
+                 e.what());
+    return kExitFailed;
+  }
+  if (!have_out) out_dir = "out/" + scene_name;
+
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  g_stderr_tty = tty ? 1 : 0;
+  InstallStopHandlers();
+
+  RunOptions opt;
+  opt.out_dir = out_dir;
+  opt.progress = tty;
+  opt.stop_requested = [] { return g_stop != 0; };
+  opt.command_line = ShellJoin(argv);
+  const RunOutcome r = RunScene(*sc, params, opt);
+
+  if (r.status == "ok" && r.exit_code == 0) {
+    if (tty) {
+      std::fprintf(stderr, "ale_scene: %s ok: %ld steps, %.3g s -> %s\n", scene_name.c_str(),
+                   r.steps, r.wall_time_s, out_dir.c_str());
+    }
+  } else if (r.status == "interrupted") {
+    std::fprintf(stderr, "ale_scene: %s interrupted after %ld steps%s%s\n", scene_name.c_str(),
+                 r.steps, r.summary_written ? "; partial results in " : "",
+                 r.summary_written ? out_dir.c_str() : "");
+  } else {
+    std::fprintf(stderr, "ale_scene: scene '%s' failed: %s\n", scene_name.c_str(),
+                 r.message.c_str());
+  }
+  if (!r.summary_written && r.status != "failed") {
+    std::fprintf(stderr, "ale_scene: %s\n", r.message.c_str());
+  }
+  return r.exit_code;
+}
+
+int Main(int argc, char** argv) {
+  const std::vector<std::string> args(argv, argv + argc);
+  if (args.size() < 2) {
+    std::fputs(kUsage, stderr);
+    return kExitUsage;
+  }
+  const std::string& cmd = args[1];
+  const std::vector<std::string> rest(args.begin() + 2, args.end());
+  if (IsHelp(cmd) || cmd == "help") {
+    std::fputs(kUsage, stdout);
+    return kExitOk;
+  }
+  if (cmd == "list") return CmdList(rest);
+  if (cmd == "describe") return CmdDescribe(rest);
+  if (cmd == "run") return CmdRun(rest, args);
+  return UsageError("unknown command '" + cmd + "'");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const int rc = Main(argc, argv);
+    std::fflush(stdout);
+    return rc;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ale_scene: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "ale_scene: internal error\n");
+  }
+  return kExitFailed;
+}

@@ -1,0 +1,374 @@
+// FileRecorder (history.csv, summary.json, progress line), describe JSON, RunScene.
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+
+#include "run_output.hpp"
+#include "scene.hpp"
+
+namespace ale::scenes {
+
+using Json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// JSON number, or null when not finite (JSON has no nan/inf).
+Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+std::string Errno() { return std::strerror(errno); }
+
+int TerminalWidth() {
+  struct winsize ws {};
+  if (::ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 10) return ws.ws_col;
+  return 80;
+}
+
+}  // namespace
+
+std::string FormatCsvNumber(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string IsoTimeUtc(std::chrono::system_clock::time_point t) {
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
+  std::time_t secs = static_cast<std::time_t>(ms / 1000);
+  long frac = static_cast<long>(ms % 1000);
+  if (frac < 0) {
+    frac += 1000;
+    --secs;
+  }
+  std::tm tm{};
+  ::gmtime_r(&secs, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  char out[80];
+  std::snprintf(out, sizeof out, "%s.%03ldZ", buf, frac);
+  return out;
+}
+
+std::string ShellJoin(const std::vector<std::string>& args) {
+  std::string s;
+  for (const auto& a : args) {
+    if (!s.empty()) s += ' ';
+    const bool plain =
+        !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                          "0123456789_-+=.,/:@%") == std::string::npos;
+    if (plain) {
+      s += a;
+    } else {
+      s += '\'';
+      for (char c : a) {
+        if (c == '\'') s += "'\\''";
+        else s += c;
+      }
+      s += '\'';
+    }
+  }
+  return s;
+}
+
+std::string DescribeJson(const Scene& scene) {
+  Json j;
+  j["scene"] = scene.name();
+  j["summary"] = scene.summary();
+  Json params = Json::array();
+  for (const auto& p : scene.params()) {
+    Json q;
+    q["name"] = p.name;
+    q["type"] = TypeName(p.type);
+    q["default"] = p.default_value;
+    q["unit"] = p.unit;
+    q["meaning"] = p.meaning;
+    const bool numeric = p.type == ParamSpec::Type::kReal || p.type == ParamSpec::Type::kInt ||
+                         p.type == ParamSpec::Type::kVec3;
+    // ±1e300 is the "unbounded" default of ParamSpec: shown as null.
+    q["min"] = numeric && p.min > -1e300 ? Json(p.min) : Json(nullptr);
+    q["max"] = numeric && p.max < 1e300 ? Json(p.max) : Json(nullptr);
+    q["min_exclusive"] = numeric && p.min_exclusive;
+    q["max_exclusive"] = numeric && p.max_exclusive;
+    q["choices"] = p.type == ParamSpec::Type::kChoice ? Json(p.choices) : Json::array();
+    params.push_back(std::move(q));
+  }
+  j["parameters"] = std::move(params);
+  return j.dump(2) + "\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// FileRecorder
+// ---------------------------------------------------------------------------------------------
+
+FileRecorder::FileRecorder(std::string dir) : FileRecorder(std::move(dir), Options{}) {}
+
+FileRecorder::FileRecorder(std::string dir, Options opt)
+    : dir_(std::move(dir)), opt_(std::move(opt)), start_(std::chrono::steady_clock::now()) {
+  if (dir_.empty()) dir_ = ".";
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_)) {
+    throw std::runtime_error("cannot create output directory '" + dir_ + "'" +
+                             (ec ? ": " + ec.message() : std::string()));
+  }
+  // Never leave the outputs of an earlier run next to this one's.
+  for (const char* f : {"history.csv", "summary.json", "summary.json.tmp"}) {
+    fs::remove(fs::path(dir_) / f, ec);
+  }
+}
+
+FileRecorder::~FileRecorder() {
+  EndProgress();
+  if (history_) std::fclose(history_);
+}
+
+void FileRecorder::SetColumns(const std::vector<std::string>& names) {
+  if (!columns_.empty() || history_closed_) {
+    throw std::logic_error("Recorder::SetColumns called twice");
+  }
+  if (names.empty() || (names[0] != "t" && names[0] != "lambda")) {
+    throw std::logic_error("Recorder::SetColumns: the first column must be 't' or 'lambda'");
+  }
+  std::set<std::string> seen;
+  for (const auto& n : names) {
+    if (n.empty() || n.find_first_of(",\"\r\n") != std::string::npos) {
+      throw std::logic_error("Recorder::SetColumns: invalid column name '" + n + "'");
+    }
+    if (!seen.insert(n).second) {
+      throw std::logic_error("Recorder::SetColumns: duplicate column '" + n + "'");
+    }
+  }
+  const std::string path = history_path();
+  history_ = std::fopen(path.c_str(), "w");
+  if (!history_) throw std::runtime_error("cannot open '" + path + "': " + Errno());
+  columns_ = names;
+  std::string line;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i) line += ',';
+    line += names[i];
+  }
+  line += '\n';
+  if (std::fputs(line.c_str(), history_) == EOF || std::fflush(history_) != 0) {
+    throw std::runtime_error("cannot write '" + path + "': " + Errno());
+  }
+}
+
+void FileRecorder::Row(const std::vector<double>& values) {
+  if (!history_) {
+    throw std::logic_error(history_closed_ ? "Recorder::Row after the history was closed"
+                                           : "Recorder::Row before SetColumns");
+  }
+  if (values.size() != columns_.size()) {
+    throw std::logic_error("Recorder::Row: " + std::to_string(values.size()) + " values for " +
+                           std::to_string(columns_.size()) + " columns");
+  }
+  std::string line;
+  line.reserve(values.size() * 24);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) line += ',';
+    line += FormatCsvNumber(values[i]);
+  }
+  line += '\n';
+  if (std::fputs(line.c_str(), history_) == EOF || std::fflush(history_) != 0) {
+    throw std::runtime_error("cannot write '" + history_path() + "': " + Errno());
+  }
+  last_row_ = values;
+  ++rows_;
+}
+
+void FileRecorder::CloseHistory() {
+  if (history_) {
+    std::fclose(history_);
+    history_ = nullptr;
+  }
+  history_closed_ = true;
+}
+
+void FileRecorder::AddEvent(const Event& e) { events_.push_back(e); }
+
+void FileRecorder::SetResult(const std::string& key, double value) {
+  for (auto& [k, v] : results_) {
+    if (k == key) {
+      v = ResultValue{false, value, {}};
+      return;
+    }
+  }
+  results_.emplace_back(key, ResultValue{false, value, {}});
+}
+
+void FileRecorder::SetResultText(const std::string& key, const std::string& value) {
+  for (auto& [k, v] : results_) {
+    if (k == key) {
+      v = ResultValue{true, 0.0, value};
+      return;
+    }
+  }
+  results_.emplace_back(key, ResultValue{true, 0.0, value});
+}
+
+void FileRecorder::Progress(double fraction, const std::string& text) {
+  if (!opt_.progress) return;
+  const auto now = std::chrono::steady_clock::now();
+  const bool done = fraction >= 1.0;
+  if (progress_shown_ && !done && now - last_progress_ < std::chrono::milliseconds(100)) return;
+  last_progress_ = now;
+  if (!(fraction >= 0.0)) fraction = 0.0;  // also nan
+  if (fraction > 1.0) fraction = 1.0;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  char head[64];
+  std::snprintf(head, sizeof head, "[%5.1f%%] %8.1f s  ", 100.0 * fraction, elapsed);
+  std::string line = head;
+  for (char c : text) line += (c == '\n' || c == '\r') ? ' ' : c;
+  const std::size_t width = static_cast<std::size_t>(TerminalWidth() - 1);
+  if (line.size() > width) line.resize(width);
+  std::fprintf(stderr, "\r%s\033[K", line.c_str());
+  std::fflush(stderr);
+  progress_shown_ = true;
+}
+
+void FileRecorder::EndProgress() {
+  if (!progress_shown_) return;
+  std::fputs("\r\033[K", stderr);
+  std::fflush(stderr);
+  progress_shown_ = false;
+}
+
+void FileRecorder::WriteSummary(const RunSummary& run) const {
+  Json j;
+  j["scene"] = run.scene;
+  Json params = Json::object();
+  for (const auto& [k, v] : run.parameters) params[k] = v;
+  j["parameters"] = std::move(params);
+  j["status"] = run.status;
+  j["message"] = run.message;
+  j["wall_time_s"] = run.wall_time_s;
+  j["steps"] = steps_;
+  j["newton_iterations"] = newton_;
+  Json fin = Json::object();
+  if (!last_row_.empty()) {
+    for (std::size_t i = 0; i < columns_.size() && i < last_row_.size(); ++i) {
+      fin[columns_[i]] = Number(last_row_[i]);
+    }
+  }
+  j["final"] = std::move(fin);
+  Json ev = Json::array();
+  for (const auto& e : events_) {
+    ev.push_back(Json{{"t", Number(e.t)},
+                      {"kind", e.kind},
+                      {"n_elements", e.n_elements},
+                      {"detail", e.detail}});
+  }
+  j["events"] = std::move(ev);
+  Json res = Json::object();
+  for (const auto& [k, v] : results_) res[k] = v.is_text ? Json(v.text) : Number(v.number);
+  j["results"] = std::move(res);
+  j["started_at"] = run.started_at;
+  j["command_line"] = run.command_line;
+  j["history_rows"] = rows_;
+  j["columns"] = columns_;
+
+  // Invalid UTF-8 in a message must not make the summary unwritable.
+  const std::string text = j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
+  const std::string tmp = summary_path() + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot open '" + tmp + "': " + Errno());
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() &&
+                  std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  const std::string err = ok ? std::string() : Errno();
+  if (std::fclose(f) != 0 || !ok) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write '" + tmp + "': " + (err.empty() ? Errno() : err));
+  }
+  if (std::rename(tmp.c_str(), summary_path().c_str()) != 0) {
+    const std::string e = Errno();
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename '" + tmp + "': " + e);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// RunScene
+// ---------------------------------------------------------------------------------------------
+
+RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt) {
+  RunOutcome out;
+  const auto started = std::chrono::system_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
+
+  std::unique_ptr<FileRecorder> rec;
+  try {
+    rec = std::make_unique<FileRecorder>(opt.out_dir,
+                                         FileRecorder::Options{opt.progress, opt.stop_requested});
+  } catch (const std::exception& e) {
+    out.status = "failed";
+    out.message = e.what();
+    out.exit_code = 1;
+    return out;
+  }
+
+  out.status = "ok";
+  out.exit_code = 0;
+  try {
+    scene.Run(params, *rec);
+  } catch (const ParameterError& e) {
+    out.status = "failed";
+    out.message = e.what();
+    out.exit_code = 2;
+  } catch (const std::exception& e) {
+    out.status = "failed";
+    out.message = e.what();
+    out.exit_code = 1;
+  } catch (...) {
+    out.status = "failed";
+    out.message = "unknown exception";
+    out.exit_code = 1;
+  }
+  if (rec->StopRequested()) {
+    out.status = "interrupted";
+    out.message = out.message.empty() ? "interrupted by signal"
+                                      : "interrupted by signal: " + out.message;
+    out.exit_code = 130;
+  }
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.steps = rec->steps();
+  rec->EndProgress();
+  rec->CloseHistory();
+
+  RunSummary s;
+  s.scene = scene.name();
+  s.parameters = params.resolved();
+  s.status = out.status;
+  s.message = out.message;
+  s.wall_time_s = out.wall_time_s;
+  s.started_at = IsoTimeUtc(started);
+  s.command_line = opt.command_line;
+  try {
+    rec->WriteSummary(s);
+    out.summary_written = true;
+  } catch (const std::exception& e) {
+    out.message += (out.message.empty() ? "" : "; ") + std::string(e.what());
+    if (out.exit_code == 0) {
+      out.exit_code = 1;
+      out.status = "failed";
+    }
+  }
+  return out;
+}
+
+}  // namespace ale::scenes

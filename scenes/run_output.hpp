@@ -1,0 +1,124 @@
+// What `ale_scene run` writes: history.csv (streamed, flushed per row), summary.json (atomic),
+// and a progress line on a terminal.  Also the text helpers shared by the CLI and the tests.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "scene.hpp"
+
+namespace ale::scenes {
+
+/// Shortest text that reads back to the same double ("0.1", "1e-07", "-0"); "nan"/"inf"/"-inf".
+std::string FormatReal(double v);
+/// history.csv number: %.17g; "nan", "inf", "-inf" for non-finite values.
+std::string FormatCsvNumber(double v);
+/// "real", "int", "vec3", "choice", "bool".
+const char* TypeName(ParamSpec::Type t);
+/// The JSON printed by `ale_scene describe SCENE` (pretty, with a trailing newline).
+std::string DescribeJson(const Scene& scene);
+/// ISO 8601 UTC time with milliseconds, e.g. "2024-05-01T12:34:56.789Z".
+std::string IsoTimeUtc(std::chrono::system_clock::time_point t);
+/// Arguments joined with blanks, each quoted for a POSIX shell when needed.
+std::string ShellJoin(const std::vector<std::string>& args);
+
+/// Run-level data for summary.json (the rest comes from the recorder).
+struct RunSummary {
+  std::string scene;
+  std::vector<std::pair<std::string, std::string>> parameters;  ///< ParamSet::resolved()
+  std::string status = "ok";  ///< "ok", "failed", "interrupted"
+  std::string message;
+  double wall_time_s = 0.0;
+  std::string started_at;
+  std::string command_line;
+};
+
+/// Recorder writing DIR/history.csv and DIR/summary.json.
+class FileRecorder : public Recorder {
+ public:
+  struct Options {
+    bool progress = false;                 ///< show a carriage-return progress line on stderr
+    std::function<bool()> stop_requested;  ///< polled by StopRequested(); empty: never
+  };
+  /// Creates DIR (and parents); removes a stale history.csv / summary.json of an earlier run.
+  /// Throws std::runtime_error if DIR cannot be created.
+  explicit FileRecorder(std::string dir);
+  FileRecorder(std::string dir, Options opt);
+  ~FileRecorder() override;
+  FileRecorder(const FileRecorder&) = delete;
+  FileRecorder& operator=(const FileRecorder&) = delete;
+
+  void SetColumns(const std::vector<std::string>& names) override;
+  void Row(const std::vector<double>& values) override;
+  void AddEvent(const Event& e) override;
+  void Progress(double fraction, const std::string& text) override;
+  void AddSteps(long n) override { steps_ += n; }
+  void AddNewtonIterations(long n) override { newton_ += n; }
+  void SetResult(const std::string& key, double value) override;
+  void SetResultText(const std::string& key, const std::string& value) override;
+  bool StopRequested() const override { return opt_.stop_requested && opt_.stop_requested(); }
+
+  /// Erases the progress line (if one is shown).
+  void EndProgress();
+  /// Closes history.csv (further rows are an error).
+  void CloseHistory();
+  /// Writes DIR/summary.json.tmp, then renames it to DIR/summary.json.  Throws on I/O error.
+  void WriteSummary(const RunSummary& run) const;
+
+  const std::string& dir() const { return dir_; }
+  std::string history_path() const { return dir_ + "/history.csv"; }
+  std::string summary_path() const { return dir_ + "/summary.json"; }
+  long steps() const { return steps_; }
+  long newton_iterations() const { return newton_; }
+  long rows() const { return rows_; }
+  const std::vector<std::string>& columns() const { return columns_; }
+  const std::vector<double>& last_row() const { return last_row_; }
+  const std::vector<Event>& events() const { return events_; }
+
+ private:
+  struct ResultValue {
+    bool is_text = false;
+    double number = 0.0;
+    std::string text;
+  };
+  std::string dir_;
+  Options opt_;
+  std::FILE* history_ = nullptr;
+  bool history_closed_ = false;
+  std::vector<std::string> columns_;
+  std::vector<double> last_row_;
+  long rows_ = 0;
+  long steps_ = 0, newton_ = 0;
+  std::vector<Event> events_;
+  std::vector<std::pair<std::string, ResultValue>> results_;  ///< insertion order
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_progress_{};
+  bool progress_shown_ = false;
+};
+
+struct RunOptions {
+  std::string out_dir;                   ///< e.g. "out/cantilever"
+  bool progress = false;                 ///< progress line on stderr
+  std::function<bool()> stop_requested;  ///< interrupt flag (signal handler)
+  std::string command_line;              ///< recorded in summary.json
+};
+
+struct RunOutcome {
+  std::string status;   ///< "ok", "failed", "interrupted"
+  std::string message;  ///< error text, empty if ok
+  /// 0 ok, 1 failed (or output not writable), 2 ParameterError thrown by Run, 130 interrupted.
+  int exit_code = 0;
+  bool summary_written = false;
+  double wall_time_s = 0.0;
+  long steps = 0;
+};
+
+/// Runs `scene` with validated `params`, recording into opt.out_dir; never throws.
+RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt);
+
+}  // namespace ale::scenes

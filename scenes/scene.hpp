@@ -1,0 +1,101 @@
+// Scenes for the `ale_scene` runner: each scene declares its parameters (name, default, unit,
+// meaning, admissible range) and runs itself, reporting sensor rows and events to a Recorder.
+// The command line, parameter names, summary.json and history.csv columns are a public
+// contract: extend, never rename or drop.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace ale::scenes {
+
+struct ParamSpec {
+  enum class Type { kReal, kInt, kVec3, kChoice, kBool };
+  std::string name;
+  Type type = Type::kReal;
+  std::string default_value;  ///< as the user would type it ("1e-3", "0,0,-9.81", "static")
+  std::string unit;           ///< SI unit, "-" if none
+  std::string meaning;
+  double min = -1e300, max = 1e300;  ///< admissible range of reals/ints (each vec3 component)
+  bool min_exclusive = false, max_exclusive = false;
+  std::vector<std::string> choices;  ///< for kChoice
+};
+
+/// Thrown for a bad parameter: the runner prints it and exits with status 2.
+class ParameterError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Resolved parameter values (defaults overridden by --set), validated against the specs.
+class ParamSet {
+ public:
+  ParamSet() = default;
+  /// Validates and resolves; throws ParameterError naming the parameter and the value.
+  ParamSet(const std::vector<ParamSpec>& specs, const std::map<std::string, std::string>& overrides);
+  double real(const std::string& name) const;
+  int integer(const std::string& name) const;
+  Eigen::Vector3d vec3(const std::string& name) const;
+  const std::string& choice(const std::string& name) const;
+  bool boolean(const std::string& name) const;
+  bool was_set(const std::string& name) const;  ///< given on the command line
+  /// Every parameter as resolved, in spec order (name, canonical text).
+  const std::vector<std::pair<std::string, std::string>>& resolved() const { return resolved_; }
+
+ private:
+  const std::string& raw(const std::string& name) const;
+  std::vector<ParamSpec> specs_;
+  std::map<std::string, std::string> values_;
+  std::map<std::string, bool> set_;
+  std::vector<std::pair<std::string, std::string>> resolved_;
+};
+
+struct Event {
+  double t = 0.0;
+  std::string kind;     ///< e.g. "insert", "remove", "step_cut", "failure"
+  int n_elements = -1;  ///< element count after the event, −1 if not applicable
+  std::string detail;
+};
+
+/// Collects what a scene reports; the runner turns it into history.csv and summary.json.
+class Recorder {
+ public:
+  virtual ~Recorder() = default;
+  /// First column name ("t" or "lambda") and the sensor names, once, before the first row.
+  virtual void SetColumns(const std::vector<std::string>& names) = 0;
+  /// One row of values in column order (written and flushed at once).
+  virtual void Row(const std::vector<double>& values) = 0;
+  virtual void AddEvent(const Event& e) = 0;
+  /// Progress in [0, 1] with a short text (shown on a terminal only).
+  virtual void Progress(double fraction, const std::string& text) = 0;
+  /// Counters reported in the summary.
+  virtual void AddSteps(long n) = 0;
+  virtual void AddNewtonIterations(long n) = 0;
+  /// Extra scalar results for the summary (e.g. reference values, errors).
+  virtual void SetResult(const std::string& key, double value) = 0;
+  virtual void SetResultText(const std::string& key, const std::string& value) = 0;
+  /// True once an interrupt was requested: the scene should stop at the next step.
+  virtual bool StopRequested() const { return false; }
+};
+
+class Scene {
+ public:
+  virtual ~Scene() = default;
+  virtual std::string name() const = 0;
+  virtual std::string summary() const = 0;  ///< one line
+  virtual std::vector<ParamSpec> params() const = 0;
+  /// Runs with validated parameters. Throws ParameterError for inconsistent parameter
+  /// combinations, std::exception for failures (the runner records status "failed").
+  virtual void Run(const ParamSet& params, Recorder& rec) = 0;
+};
+
+/// Every scene, in listing order.
+std::vector<std::unique_ptr<Scene>> MakeAllScenes();
+
+}  // namespace ale::scenes

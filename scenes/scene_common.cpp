@@ -1,0 +1,222 @@
+#include <Eigen/Dense>
+
+#include "scene_common.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "ale/linear_solver.hpp"
+
+namespace ale::scenes {
+
+ParamSpec RealParam(const std::string& name, const std::string& def, const std::string& unit, const std::string& meaning,
+                    double min, double max, bool min_exclusive) {
+  ParamSpec s;
+  s.name = name;
+  s.type = ParamSpec::Type::kReal;
+  s.default_value = def;
+  s.unit = unit;
+  s.meaning = meaning;
+  s.min = min;
+  s.max = max;
+  s.min_exclusive = min_exclusive;
+  return s;
+}
+
+ParamSpec Vec3Param(const std::string& name, const std::string& def, const std::string& unit, const std::string& meaning) {
+  ParamSpec s = RealParam(name, def, unit, meaning, -1e300, 1e300);
+  s.type = ParamSpec::Type::kVec3;
+  return s;
+}
+
+static ParamSpec IntParam(const std::string& name, int def, const std::string& meaning, int min, int max) {
+  ParamSpec s = RealParam(name, std::to_string(def), "-", meaning, min, max);
+  s.type = ParamSpec::Type::kInt;
+  return s;
+}
+
+static ParamSpec ChoiceParam(const std::string& name, const std::string& def, const std::string& meaning,
+                             std::vector<std::string> choices) {
+  ParamSpec s;
+  s.name = name;
+  s.type = ParamSpec::Type::kChoice;
+  s.default_value = def;
+  s.unit = "-";
+  s.meaning = meaning;
+  s.choices = std::move(choices);
+  return s;
+}
+
+ParamSpec ElementsParam(int def, int min, int max) {
+  return IntParam("elements", def, "number of ALE–ANCF solid elements along the beam", min, max);
+}
+ParamSpec QuadratureParam() {
+  return IntParam("quadrature", 4,
+                  "Gauss points per direction for the elastic force and tangent (7 integrates exactly)", 2, 7);
+}
+ParamSpec ElasticPathParam() {
+  return ChoiceParam("elastic_path", "invariant",
+                     "elastic force of fixed-length elements: pre-integrated invariant tensors (exact, fastest) or Gauss "
+                     "quadrature with `quadrature` points (elements whose length varies always use quadrature)",
+                     {"quadrature", "invariant"});
+}
+ParamSpec LinearSolverParam() {
+  return ChoiceParam("linear_solver", "sparselu", "sparse direct solver of the Newton iterations",
+                     {"umfpack", "klu", "sparselu", "cholmod"});
+}
+ParamSpec DtParam(const std::string& def) {
+  return RealParam("dt", def, "s", "time step of the generalized-α method", 0.0, 10.0, true);
+}
+ParamSpec TEndParam(const std::string& def) { return RealParam("t_end", def, "s", "end time", 0.0, 1e6, true); }
+ParamSpec RhoInfParam(const std::string& def) {
+  return RealParam("rho_inf", def, "-", "spectral radius at infinite frequency of generalized-α (1: no dissipation)",
+                   0.0, 1.0);
+}
+ParamSpec LoadStepsParam(int def) {
+  return IntParam("load_steps", def, "load increments from lambda = 0 to 1 (initial count when adaptive)", 1, 10000000);
+}
+ParamSpec AdaptiveParam() {
+  ParamSpec s = ChoiceParam("adaptive", "false", "automatic load increments (grow when Newton converges easily, cut on failure)", {});
+  s.type = ParamSpec::Type::kBool;
+  return s;
+}
+ParamSpec OutputEveryParam(int def) {
+  return IntParam("output_every", def, "write a history row every this many steps (and at the end)", 1, 100000000);
+}
+ParamSpec ReuseTangentParam() {
+  return IntParam("reuse_tangent", 1, "Newton iterations per factorised tangent (1 = full Newton)", 1, 100);
+}
+
+ElementOptions ElementOptionsFrom(const ParamSet& p) {
+  ElementOptions o;
+  o.quadrature = p.integer("quadrature");
+  o.elastic_path = p.choice("elastic_path") == "invariant" ? ElasticPath::kInvariant : ElasticPath::kQuadrature;
+  return o;
+}
+
+NewtonOptions NewtonOptionsFrom(const ParamSet& p) {
+  NewtonOptions o;
+  o.linear_solver = ParseLinearSolverKind(p.choice("linear_solver"));
+  o.reuse_tangent = p.integer("reuse_tangent");
+  return o;
+}
+
+Placement BeamAlongX() {
+  Placement pl;
+  pl.R.col(0) = Vec3::UnitY();  // local x (width)
+  pl.R.col(1) = Vec3::UnitZ();  // local y (height)
+  pl.R.col(2) = Vec3::UnitX();  // local h (axis)
+  return pl;
+}
+
+double SectionTwist(const Mat3& F, const Vec3& axis0, const Vec3& d1_0) {
+  const Vec3 t = F.col(2).normalized();
+  Vec3 d1 = F.col(0) - F.col(0).dot(t) * t;
+  d1.normalize();
+  const Vec3 k = axis0.cross(t);
+  const double s = k.norm(), c = axis0.dot(t);
+  Vec3 swung;
+  if (s < 1e-12) {
+    swung = c > 0 ? d1_0 : Vec3(-d1_0);  // swing by π about an axis ⟂ d1_0 and axis0
+  } else {
+    const Vec3 u = k / s;
+    swung = d1_0 * c + u.cross(d1_0) * s + u * u.dot(d1_0) * (1.0 - c);
+  }
+  return std::atan2(swung.cross(d1).dot(t), swung.dot(d1));
+}
+
+std::vector<double> BeamSensors::Tip(const Model& m, double h) const {
+  const Vec3 X(0.5 * width, 0.5 * height, h);
+  const Vec3 r = m.Position(body, X);
+  const Mat3 F = m.Gradient(body, X);
+  return {r.x(), r.y(), r.z(), SectionTwist(F, axis0, d1_0)};
+}
+
+std::vector<double> EnergyValues(const Model& m) {
+  const Energies e = m.CalcEnergies();
+  return {e.kinetic, e.strain, e.gravity, e.total()};
+}
+
+static std::vector<double> Row(double x, const std::vector<double>& s) {
+  std::vector<double> r{x};
+  r.insert(r.end(), s.begin(), s.end());
+  return r;
+}
+
+StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
+                        const std::vector<std::string>& names) {
+  std::vector<std::string> cols{"lambda"};
+  cols.insert(cols.end(), names.begin(), names.end());
+  rec.SetColumns(cols);
+  m.SetLoadFactor(0.0);
+  rec.Row(Row(0.0, sensors()));
+  StaticOptions so;
+  so.load_steps = p.integer("load_steps");
+  so.adaptive = p.boolean("adaptive");
+  so.newton = NewtonOptionsFrom(p);
+  const int every = p.integer("output_every");
+  int count = 0;
+  double last_row = 0.0;
+  so.on_step = [&](double lambda, int iters) {
+    (void)iters;
+    rec.AddSteps(1);
+    if (++count % every == 0 || lambda >= 1.0) {
+      rec.Row(Row(lambda, sensors()));
+      last_row = lambda;
+    }
+    std::ostringstream os;
+    os << "lambda " << lambda;
+    rec.Progress(lambda, os.str());
+  };
+  so.stop_requested = [&] { return rec.StopRequested(); };
+  StaticResult r = SolveStatic(m, so);
+  rec.AddNewtonIterations(r.newton_iterations);
+  if (r.cuts > 0) rec.SetResult("load_step_cuts", r.cuts);
+  if (!r.converged) {
+    if (last_row < r.lambda) rec.Row(Row(r.lambda, sensors()));
+    if (rec.StopRequested()) return r;
+    throw std::runtime_error(r.message);
+  }
+  return r;
+}
+
+void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
+                 const std::vector<std::string>& names, const std::function<void(double t)>& before_step) {
+  std::vector<std::string> cols{"t"};
+  cols.insert(cols.end(), names.begin(), names.end());
+  rec.SetColumns(cols);
+  GeneralizedAlphaOptions go;
+  go.rho_inf = p.real("rho_inf");
+  go.newton = NewtonOptionsFrom(p);
+  GeneralizedAlpha ga(m, go);
+  m.SetLoadFactor(1.0);
+  ga.Initialize(0.0);
+  rec.Row(Row(0.0, sensors()));
+  const double dt = p.real("dt"), t_end = p.real("t_end");
+  const long nsteps = std::max(1L, std::lround(t_end / dt));
+  const int every = p.integer("output_every");
+  for (long k = 1; k <= nsteps; ++k) {
+    if (rec.StopRequested()) return;
+    const double t_target = t_end * static_cast<double>(k) / nsteps;
+    if (before_step) before_step(ga.time());
+    const StepReport sr = ga.Step(t_target - ga.time());
+    rec.AddSteps(sr.substeps);
+    rec.AddNewtonIterations(sr.newton_iterations);
+    if (sr.rejections > 0) {
+      Event e;
+      e.t = ga.time();
+      e.kind = "step_cut";
+      e.detail = std::to_string(sr.rejections) + " rejected sub-steps, smallest h = " + std::to_string(sr.h_used);
+      rec.AddEvent(e);
+    }
+    if (!sr.ok) {
+      rec.Row(Row(ga.time(), sensors()));
+      throw std::runtime_error(sr.message);
+    }
+    if (k % every == 0 || k == nsteps) rec.Row(Row(ga.time(), sensors()));
+    rec.Progress(ga.time() / t_end, "t = " + std::to_string(ga.time()));
+  }
+}
+
+}  // namespace ale::scenes

@@ -1,0 +1,66 @@
+// Shared set-up, sensors and run loops of the beam scenes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ale/generalized_alpha.hpp"
+#include "ale/model.hpp"
+#include "ale/static_solver.hpp"
+#include "scene.hpp"
+
+namespace ale::scenes {
+
+/// Parameters most scenes share (only those a scene lists are accepted by it).
+ParamSpec ElementsParam(int def, int min = 1, int max = 2000);
+ParamSpec QuadratureParam();
+ParamSpec ElasticPathParam();
+ParamSpec LinearSolverParam();
+ParamSpec DtParam(const std::string& def);
+ParamSpec TEndParam(const std::string& def);
+ParamSpec RhoInfParam(const std::string& def);
+ParamSpec LoadStepsParam(int def);
+ParamSpec AdaptiveParam();
+ParamSpec OutputEveryParam(int def);
+ParamSpec ReuseTangentParam();
+ParamSpec RealParam(const std::string& name, const std::string& def, const std::string& unit, const std::string& meaning,
+                    double min, double max, bool min_exclusive = false);
+ParamSpec Vec3Param(const std::string& name, const std::string& def, const std::string& unit, const std::string& meaning);
+
+/// Element and Newton options from the common parameters a scene has.
+ElementOptions ElementOptionsFrom(const ParamSet& p);
+NewtonOptions NewtonOptionsFrom(const ParamSet& p);
+
+/// Placement of a beam along +X with its width along Y and height along Z, root at the origin.
+Placement BeamAlongX();
+
+/// The beam sensors (notes: tip = centroid of the free-end face, h = h_end).
+struct BeamSensors {
+  int body = 0;
+  double width = 0, height = 0;
+  Vec3 axis0 = Vec3::UnitX(), d1_0 = Vec3::UnitY();  ///< reference tangent and section x-direction
+  /// tip_x, tip_y, tip_z, tip_torsion at material coordinate h of the section's centroid.
+  std::vector<double> Tip(const Model& m, double h) const;
+  static std::vector<std::string> TipNames() { return {"tip_x", "tip_y", "tip_z", "tip_torsion"}; }
+};
+
+/// Rotation of a section about the beam's current tangent t = r,h/|r,h|, relative to the
+/// reference, by swing–twist decomposition: the minimal rotation taking axis0 to t, followed
+/// by a twist φ about t that brings the swung section direction onto the current one
+/// (d1 = r,x made orthogonal to t). Radians in (−π, π].
+double SectionTwist(const Mat3& F, const Vec3& axis0, const Vec3& d1_0);
+
+/// Energies as sensor values: E_kin, E_strain, E_grav, E_total.
+std::vector<double> EnergyValues(const Model& m);
+inline std::vector<std::string> EnergyNames() { return {"E_kin", "E_strain", "E_grav", "E_total"}; }
+
+/// Load stepping with recording: rows (lambda, sensors()) every `output_every` converged
+/// increments and at λ = 1; throws std::runtime_error with the solver's message on failure.
+StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
+                        const std::vector<std::string>& names);
+
+/// Generalized-α run from t = 0 to t_end with recording every `output_every` steps.
+void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
+                 const std::vector<std::string>& names, const std::function<void(double t)>& before_step = {});
+
+}  // namespace ale::scenes

@@ -1,0 +1,244 @@
+// End-to-end tests of the `ale_scene` command line (public contract): list, describe, and the
+// rejection of bad command lines / parameters with exit status 2.  Scene and parameter names
+// are discovered from `list` and `describe`, never hard-coded.  No scene is run to completion.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene.hpp"
+
+#ifndef ALE_SCENE_BIN
+#error "ALE_SCENE_BIN must be defined (tests/CMakeLists.txt)"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+
+class SceneCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("ale_test_scene_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  /// Runs ale_scene with `args` in the temp dir; stdout/stderr go to files (not a terminal).
+  Result Run(const std::vector<std::string>& args) const {
+    std::string cmd = "cd " + Quote(dir_.string()) + " && " + Quote(ALE_SCENE_BIN);
+    for (const auto& a : args) cmd += " " + Quote(a);
+    cmd += " >" + Quote((dir_ / "stdout.txt").string()) + " 2>" +
+           Quote((dir_ / "stderr.txt").string()) + " </dev/null";
+    const int raw = std::system(cmd.c_str());
+    Result r;
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    r.out = Slurp(dir_ / "stdout.txt");
+    r.err = Slurp(dir_ / "stderr.txt");
+    return r;
+  }
+
+  std::vector<std::string> SceneNames() const {
+    const Result r = Run({"list"});
+    EXPECT_EQ(r.status, 0) << r.err;
+    std::vector<std::string> names;
+    std::istringstream in(r.out);
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty()) continue;
+      names.push_back(line.substr(0, line.find("  ")));
+    }
+    return names;
+  }
+
+  json Describe(const std::string& scene) const {
+    const Result r = Run({"describe", scene});
+    EXPECT_EQ(r.status, 0) << r.err;
+    return json::parse(r.out);
+  }
+
+  /// First (scene, parameter) pair whose parameter has the given type; false if none.
+  bool FindParam(const std::string& type, std::string& scene, json& param) const {
+    for (const auto& s : SceneNames()) {
+      const json d = Describe(s);
+      for (const auto& p : d["parameters"]) {
+        if (p["type"] == type) {
+          scene = s;
+          param = p;
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  fs::path dir_;
+};
+
+bool Contains(const std::string& hay, const std::string& needle) {
+  return hay.find(needle) != std::string::npos;
+}
+
+TEST_F(SceneCli, HelpAndUsage) {
+  Result r = Run({"--help"});
+  EXPECT_EQ(r.status, 0);
+  EXPECT_TRUE(Contains(r.out, "usage")) << r.out;
+  r = Run({});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(Contains(r.err, "usage")) << r.err;
+  r = Run({"frobnicate"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(Contains(r.err, "frobnicate")) << r.err;
+}
+
+TEST_F(SceneCli, ListMatchesRegistry) {
+  const Result r = Run({"list"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto names = SceneNames();
+  ASSERT_GE(names.size(), 1u) << "no scene registered";
+  const auto scenes = ale::scenes::MakeAllScenes();
+  ASSERT_EQ(scenes.size(), names.size());
+  std::set<std::string> unique;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    EXPECT_EQ(scenes[i]->name(), names[i]);
+    EXPECT_TRUE(unique.insert(names[i]).second) << "duplicate scene " << names[i];
+    EXPECT_FALSE(Contains(names[i], " ")) << names[i];
+    // Every default is valid and canonicalizes without error.
+    EXPECT_NO_THROW(ale::scenes::ParamSet(scenes[i]->params(), {})) << names[i];
+  }
+  EXPECT_TRUE(r.err.empty()) << r.err;
+}
+
+TEST_F(SceneCli, DescribeEveryScene) {
+  const auto names = SceneNames();
+  ASSERT_GE(names.size(), 1u);
+  for (const auto& name : names) {
+    const json j = Describe(name);
+    EXPECT_EQ(j["scene"], name);
+    EXPECT_TRUE(j["summary"].is_string());
+    ASSERT_TRUE(j["parameters"].is_array()) << name;
+    for (const auto& p : j["parameters"]) {
+      for (const char* k : {"name", "type", "default", "unit", "meaning", "min", "max", "choices"}) {
+        EXPECT_TRUE(p.contains(k)) << name << ": " << k;
+      }
+      const std::set<std::string> types = {"real", "int", "vec3", "choice", "bool"};
+      EXPECT_TRUE(types.count(p["type"].get<std::string>())) << p.dump();
+    }
+  }
+}
+
+TEST_F(SceneCli, DescribeUnknownScene) {
+  const Result r = Run({"describe", "nosuchscene"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(Contains(r.err, "nosuchscene")) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(Run({"describe"}).status, 2);
+}
+
+TEST_F(SceneCli, RunUnknownSceneOrParameter) {
+  Result r = Run({"run", "nosuchscene"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(Contains(r.err, "nosuchscene")) << r.err;
+  const auto names = SceneNames();
+  ASSERT_GE(names.size(), 1u);
+  r = Run({"run", names[0], "--set", "nosuchparam=1"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(Contains(r.err, "'nosuchparam'")) << r.err;
+  // Rejected before anything is written.
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(SceneCli, RunMalformedReal) {
+  std::string scene;
+  json p;
+  if (!FindParam("real", scene, p)) GTEST_SKIP() << "no scene has a real parameter";
+  const std::string name = p["name"];
+  Result r = Run({"run", scene, "--set", name + "=abc", "--out", "o"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(Contains(r.err, "'" + name + "'")) << r.err;
+  EXPECT_TRUE(Contains(r.err, "'abc'")) << r.err;
+  r = Run({"run", scene, "--set=" + name + "=1e400", "--out", "o"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(Contains(r.err, "'" + name + "'")) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+TEST_F(SceneCli, RunOutOfRange) {
+  for (const auto& s : SceneNames()) {
+    const json d = Describe(s);
+    for (const auto& p : d["parameters"]) {
+      if ((p["type"] != "real" && p["type"] != "int") || p["min"].is_null()) continue;
+      const double lo = p["min"];
+      const std::string name = p["name"];
+      const double below = lo - std::max(1.0, std::fabs(lo));
+      char buf[64];
+      if (p["type"] == "int") {
+        std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(below));
+      } else {
+        std::snprintf(buf, sizeof buf, "%.17g", below);
+      }
+      const std::string bad = buf;
+      const Result r = Run({"run", s, "--set", name + "=" + bad, "--out", "o"});
+      EXPECT_EQ(r.status, 2) << s << " " << name << "=" << bad;
+      EXPECT_TRUE(Contains(r.err, "'" + name + "'")) << r.err;
+      EXPECT_FALSE(fs::exists(dir_ / "o"));
+      return;
+    }
+  }
+  GTEST_SKIP() << "no bounded real/int parameter";
+}
+
+TEST_F(SceneCli, RunBadCommandLines) {
+  const auto names = SceneNames();
+  ASSERT_GE(names.size(), 1u);
+  const std::string& s = names[0];
+  Result r = Run({"run", s, "--set", "noequalsign"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(Contains(r.err, "noequalsign")) << r.err;
+  EXPECT_EQ(Run({"run", s, "--set"}).status, 2);
+  EXPECT_EQ(Run({"run", s, "--set", "=1"}).status, 2);
+  EXPECT_EQ(Run({"run", s, "--out"}).status, 2);
+  EXPECT_EQ(Run({"run", s, "--bogus"}).status, 2);
+  EXPECT_EQ(Run({"run", s, s}).status, 2);
+  EXPECT_EQ(Run({"run"}).status, 2);
+  EXPECT_EQ(Run({"list", "extra"}).status, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+}  // namespace
