@@ -10,3 +10,11 @@ foreach(_src IN LISTS ALE_BENCH_SOURCES)
   ale_enable_ndebug(${_name})
   ale_warnings(${_name})
 endforeach()
+
+# The FMA-peak microbenchmark needs the native instruction set (AVX-512 intrinsics). The element
+# benchmark gets it too, so that its replica of the tangent stages is compiled like ale_plugin
+# (built for SSE2 only, the replicated rank update runs 2.5x slower than the plugin's own).
+if(ALE_NATIVE AND ALE_HAVE_MARCH_NATIVE)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/bench_peak.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bench_element.cpp
+                              PROPERTIES COMPILE_OPTIONS "-march=native")
+endif()

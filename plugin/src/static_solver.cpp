@@ -63,9 +63,28 @@ int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, Eigen::Ve
       *why = "non-finite Newton increment";
       return -1;
     }
-    qt += dx.head(n);
-    mt += dx.tail(m);
-    inc = dx.head(n).lpNorm<Eigen::Infinity>() / (1.0 + qt.lpNorm<Eigen::Infinity>());
+    // Backtracking on the merit ‖r‖² + (w‖Φ‖)² (w: mean stiffness diagonal, so both terms are
+    // forces): slender beams in absolute coordinates overshoot in their stiff axial direction.
+    double alpha = 1.0;
+    if (opt.line_search) {
+      const double w = diag.cwiseAbs().mean();
+      const double merit0 = r.squaredNorm() + (m ? w * w * phi.squaredNorm() : 0.0);
+      Eigen::VectorXd rt, pt;
+      for (int k = 0; k < 4; ++k) {
+        sys.Evaluate(0.0, qt + alpha * dx.head(n), zero, zero, mt + alpha * dx.tail(m), 0.0, 0.0, 1.0, &rt, &pt,
+                     nullptr, nullptr);
+        const double merit = rt.squaredNorm() + (m ? w * w * pt.squaredNorm() : 0.0);
+        if (AllFinite(rt) && merit <= (1.0 - 1e-4 * alpha) * merit0) break;
+        if (k == 3) {
+          alpha = 1.0;  // no decrease found: take the full step (Newton may still converge)
+          break;
+        }
+        alpha *= 0.5;
+      }
+    }
+    qt += alpha * dx.head(n);
+    mt += alpha * dx.tail(m);
+    inc = alpha * dx.head(n).lpNorm<Eigen::Infinity>() / (1.0 + qt.lpNorm<Eigen::Infinity>());
   }
   std::ostringstream os;
   os << "no convergence in " << opt.max_iterations << " iterations";
@@ -85,6 +104,8 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
   double lambda = 0.0;
   double dl = 1.0 / opt.load_steps;
   int consecutive_cuts = 0;
+  Eigen::VectorXd q_prev = q, mu_prev = mu;
+  double last_step = 0.0;
   while (lambda < 1.0 - 1e-14) {
     if (opt.stop_requested && opt.stop_requested()) {
       res.message = "stopped on request";
@@ -98,8 +119,20 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
     }
     sys.SetLoadFactor(lambda + step);
     std::string why;
+    // Secant predictor along the load path (extrapolating the last converged increment) —
+    // on smooth paths it saves most of the iterations of a slender beam's large rotations.
     Eigen::VectorXd qt = q, mt = mu;
-    const int iters = NewtonAt(sys, kkt, opt.newton, &qt, &mt, &why);
+    if (res.steps > 0 && last_step > 0.0) {
+      const double w = step / last_step;
+      qt += w * (q - q_prev);
+      mt += w * (mu - mu_prev);
+    }
+    int iters = NewtonAt(sys, kkt, opt.newton, &qt, &mt, &why);
+    if (iters < 0 && res.steps > 0) {  // retry from the last converged state without the predictor
+      qt = q;
+      mt = mu;
+      iters = NewtonAt(sys, kkt, opt.newton, &qt, &mt, &why);
+    }
     if (iters < 0) {
       res.newton_iterations += opt.newton.max_iterations;
       ++res.cuts;
@@ -117,6 +150,9 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
       continue;
     }
     consecutive_cuts = 0;
+    q_prev = q;
+    mu_prev = mu;
+    last_step = step;
     q = qt;
     mu = mt;
     lambda += step;
@@ -126,8 +162,14 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
     sys.SetState(0.0, q, v, a);
     if (opt.on_step) opt.on_step(lambda, iters);
     if (opt.adaptive) {
-      const double f = std::sqrt(static_cast<double>(opt.target_iterations) / std::max(iters, 1));
-      dl = std::clamp(step * std::clamp(f, 0.5, 2.0), opt.min_increment, opt.max_increment);
+      // Grow after easy steps, shrink after hard ones, keep in between. (Slender ANCF beams need
+      // several iterations for any increment, so a rule that equilibrates at the target would
+      // shrink the increments for ever.)
+      double f = 1.0;
+      if (iters <= opt.target_iterations / 2) f = 2.0;
+      else if (iters <= opt.target_iterations) f = 1.25;
+      else if (iters > 2 * opt.target_iterations) f = 0.5;
+      dl = std::clamp(step * f, opt.min_increment, opt.max_increment);
     } else {
       dl = std::min(2.0 * step, 1.0 / opt.load_steps);  // grow back to the nominal increment after a cut
     }

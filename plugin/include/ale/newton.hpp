@@ -15,6 +15,9 @@ struct NewtonOptions {
   /// Reuse the factorised iteration matrix for this many iterations before refactorising
   /// (1 = full Newton). A modified Newton that stalls refactorises automatically.
   int reuse_tangent = 1;
+  /// Backtracking line search on ‖r‖² + (w‖Φ‖)² (statics). Off by default: on slender beams
+  /// (helix) it found no decrease within 4 halvings and only added residual evaluations.
+  bool line_search = false;
   void Validate() const;
 };
 

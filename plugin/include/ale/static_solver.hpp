@@ -14,7 +14,7 @@ struct StaticOptions {
   bool adaptive = false;      ///< grow the increment when Newton converges easily, cut it on failure
   double min_increment = 1e-7;
   double max_increment = 0.25;
-  int target_iterations = 6;  ///< adaptive: iterations per step aimed at
+  int target_iterations = 8;  ///< adaptive: grow the increment after steps needing at most this many iterations
   int max_cuts = 40;          ///< halvings of a failing increment before giving up
   NewtonOptions newton;
   /// Called after every converged increment with the load factor reached and Newton iterations.

@@ -1,0 +1,40 @@
+#!/usr/bin/env python3
+"""Summarises the main job's runs (results/<run>/summary.json) as Markdown."""
+import json
+import os
+import sys
+
+out = sys.argv[1] if len(sys.argv) > 1 else "results"
+
+
+def load(name):
+    path = os.path.join(out, name, "summary.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+print("# Main job report\n")
+h = load("helix")
+if h:
+    r, fin = h.get("results", {}), h.get("final", {})
+    print("## Helix (seed example 4.1)\n")
+    print(f"- status: {h['status']}, wall time {h['wall_time_s']:.1f} s, {h['steps']} load steps, "
+          f"{h['newton_iterations']} Newton iterations")
+    if "final_torsion_over_pi" in r:
+        print(f"- end-face torsion at lambda = 1: {r['final_torsion_over_pi']:.4f} pi "
+              f"(paper: {r['paper_torsion_over_pi']} pi)")
+    print(f"- tip centroid at lambda = 1: ({fin.get('tip_x', float('nan')):.4f}, "
+          f"{fin.get('tip_y', float('nan')):.4f}, {fin.get('tip_z', float('nan')):.4f}) m\n")
+print("## Flexible pendulum (seed example 4.2), undamped, rho_inf = 1\n")
+print("| elements | status | wall time [s] | steps | Newton iterations | max energy drift [J] | max E_kin [J] | tip_z(t_end) [m] |")
+print("|---|---|---|---|---|---|---|---|")
+for n in (1, 2, 4, 8):
+    p = load(f"pendulum_{n}")
+    if not p:
+        continue
+    r, fin = p.get("results", {}), p.get("final", {})
+    print(f"| {n} | {p['status']} | {p['wall_time_s']:.2f} | {p['steps']} | {p['newton_iterations']} | "
+          f"{r.get('energy_drift_max', float('nan')):.3g} | {r.get('kinetic_energy_max', float('nan')):.3g} | "
+          f"{fin.get('tip_z', float('nan')):.5f} |")

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Main job: installs what is missing, builds, and runs the flagship scenes of the paper:
+#   helix    (seed example 4.1, 100 elements, 1000 load steps) -> results/helix/
+#   pendulum (seed example 4.2, 1, 2, 4, 8 elements)           -> results/pendulum_<n>/
+# then writes results/report.md comparing them with the paper.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+bash "$ROOT/scripts/build.sh"
+BIN="${BUILD_DIR:-build}/bin/ale_scene"
+OUT="${RESULTS_DIR:-results}"
+mkdir -p "$OUT"
+echo "== helix (seed 4.1): 100 elements, 1000 load steps (a few minutes)"
+"$BIN" run helix --out "$OUT/helix"
+for n in 1 2 4 8; do
+  echo "== pendulum (seed 4.2): $n element(s)"
+  "$BIN" run pendulum --set elements=$n --set output_every=10 --out "$OUT/pendulum_$n"
+done
+python3 "$ROOT/scripts/report.py" "$OUT" > "$OUT/report.md"
+cat "$OUT/report.md"
+echo "results in $OUT/ (summary.json and history.csv per run, report.md)"

@@ -1,0 +1,350 @@
+// The beam scenes (scenes/scene_beams.cpp) run end to end: in-process through RunScene (the
+// same path as `ale_scene run`, writing history.csv / summary.json into a temp dir), and the
+// parameter refusal through the ale_scene binary (exit status 2). Bounds are set from
+// measured values (stated next to each); HelixStress runs only with the `stress` label.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "run_output.hpp"
+#include "scene.hpp"
+
+#ifndef ALE_SCENE_BIN
+#error "ALE_SCENE_BIN must be defined (tests/CMakeLists.txt)"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Overrides = std::map<std::string, std::string>;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct History {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  std::vector<double> column(const std::string& name) const {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    if (it == columns.end()) {
+      ADD_FAILURE() << "no column " << name;
+      return {};
+    }
+    const size_t c = static_cast<size_t>(it - columns.begin());
+    std::vector<double> v;
+    for (const auto& r : rows) v.push_back(r.at(c));
+    return v;
+  }
+};
+
+History ReadHistory(const fs::path& file) {
+  History h;
+  std::ifstream in(file);
+  std::string line;
+  if (!std::getline(in, line)) return h;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) h.columns.push_back(c);
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<double> r;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) r.push_back(std::strtod(c.c_str(), nullptr));
+    h.rows.push_back(std::move(r));
+  }
+  return h;
+}
+
+struct SceneRun {
+  ale::scenes::RunOutcome outcome;
+  json summary;
+  History history;
+  double seconds = 0;
+};
+
+class SceneBeams : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("ale_test_scene_beams_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  /// Runs scene `name` in-process with `set` into dir_/`tag`.
+  SceneRun RunInProcess(const std::string& name, const Overrides& set, const std::string& tag) {
+    SceneRun r;
+    auto scenes = ale::scenes::MakeAllScenes();
+    ale::scenes::Scene* sc = nullptr;
+    for (auto& s : scenes)
+      if (s->name() == name) sc = s.get();
+    if (!sc) {
+      ADD_FAILURE() << "no scene " << name;
+      return r;
+    }
+    const ale::scenes::ParamSet params(sc->params(), set);
+    ale::scenes::RunOptions opt;
+    opt.out_dir = (dir_ / tag).string();
+    const auto t0 = std::chrono::steady_clock::now();
+    r.outcome = ale::scenes::RunScene(*sc, params, opt);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.summary = json::parse(Slurp(dir_ / tag / "summary.json"));
+    r.history = ReadHistory(dir_ / tag / "history.csv");
+    return r;
+  }
+
+  struct Cli {
+    int status = -1;
+    std::string err;
+  };
+  Cli RunCli(const std::vector<std::string>& args) const {
+    auto quote = [](const std::string& s) {
+      std::string q = "'";
+      for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      return q + "'";
+    };
+    std::string cmd = "cd " + quote(dir_.string()) + " && " + quote(ALE_SCENE_BIN);
+    for (const auto& a : args) cmd += " " + quote(a);
+    cmd += " >" + quote((dir_ / "stdout.txt").string()) + " 2>" + quote((dir_ / "stderr.txt").string()) + " </dev/null";
+    const int raw = std::system(cmd.c_str());
+    Cli c;
+    c.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    c.err = Slurp(dir_ / "stderr.txt");
+    return c;
+  }
+
+  fs::path dir_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Pendulum (seed §4.2)
+// ---------------------------------------------------------------------------------------------
+TEST_F(SceneBeams, PendulumEnergyDrift) {
+  // 1 element, dt = 1e-3, t_end = 1, ρ∞ = 1, undamped.
+  const SceneRun r = RunInProcess("pendulum", {{"elements", "1"}, {"dt", "1e-3"}, {"t_end", "1"}, {"rho_inf", "1"}},
+                                  "p");
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const auto E = r.history.column("E_total"), K = r.history.column("E_kin");
+  ASSERT_EQ(E.size(), 1001u);
+  double drift = 0;
+  for (double e : E) drift = std::max(drift, std::abs(e - E[0]));
+  const double kmax = *std::max_element(K.begin(), K.end());
+  const double rel = drift / kmax;
+  std::printf("pendulum: max|E_total − E_total(0)| = %.4e J, max E_kin = %.4f J, ratio %.3e (%.2f s)\n", drift, kmax,
+              rel, r.seconds);
+  // The scene's own summary values agree with the history.
+  EXPECT_NEAR(r.summary["results"]["energy_drift_max"].get<double>(), drift, 1e-12 + 1e-9 * drift);
+  EXPECT_NEAR(r.summary["results"]["kinetic_energy_max"].get<double>(), kmax, 1e-9 * kmax);
+  // Measured 2.17e-5 (1.70e-3 J of 78.07 J); bound ≈ 3x.
+  EXPECT_LT(rel, 6.5e-5);
+  EXPECT_GT(kmax, 10.0) << "the pendulum must actually swing";
+}
+
+TEST_F(SceneBeams, PendulumElementCountsAgree) {
+  // tip_z histories of 1, 2, 4 elements vs 8 (t_end = 0.5, dt = 1e-3), relative to the
+  // amplitude max|tip_z − tip_z(0)| of the 8-element run.
+  std::map<int, std::vector<double>> z;
+  for (int n : {8, 4, 2, 1}) {
+    const SceneRun r = RunInProcess("pendulum", {{"elements", std::to_string(n)}, {"dt", "1e-3"}, {"t_end", "0.5"}},
+                                    "p" + std::to_string(n));
+    ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+    z[n] = r.history.column("tip_z");
+    std::printf("  %d element(s): %.2f s\n", n, r.seconds);
+  }
+  const auto& ref = z[8];
+  double amp = 0;
+  for (double v : ref) amp = std::max(amp, std::abs(v - ref[0]));
+  std::printf("pendulum tip_z amplitude (8 elements) %.4f m\n", amp);
+  double last = 1e300;
+  for (int n : {1, 2, 4}) {
+    ASSERT_EQ(z[n].size(), ref.size());
+    double d = 0;
+    for (size_t i = 0; i < ref.size(); ++i) d = std::max(d, std::abs(z[n][i] - ref[i]));
+    std::printf("  %d element(s): max |Δtip_z| = %.4e m = %.2f %% of the amplitude\n", n, d, 100 * d / amp);
+    // measured 4.29 %, 3.22 %, 1.64 % for 1, 2, 4 elements
+    EXPECT_LT(d / amp, 0.06) << n;
+    EXPECT_LT(d, last) << n;
+    last = d;
+  }
+  EXPECT_GT(amp, 0.3);
+}
+
+TEST_F(SceneBeams, PendulumStableForRhoInfRange) {
+  // Every run: status ok, finite, E_total never above E(0) by more than a small tolerance,
+  // and bounded below (no blow-up, no large dissipation in 1000 steps).
+  for (const char* rho : {"0.5", "0.6", "0.7", "0.8", "0.9", "1"}) {
+    const SceneRun r = RunInProcess("pendulum", {{"rho_inf", rho}, {"t_end", "1"}}, std::string("r") + rho);
+    ASSERT_EQ(r.outcome.status, "ok") << rho << ": " << r.outcome.message;
+    const auto E = r.history.column("E_total"), K = r.history.column("E_kin");
+    const double kmax = *std::max_element(K.begin(), K.end());
+    double up = -1e300, down = 0;
+    for (double e : E) {
+      up = std::max(up, e - E[0]);
+      down = std::max(down, E[0] - e);
+    }
+    bool finite = true;
+    for (const auto& row : r.history.rows)
+      for (double x : row) finite = finite && std::isfinite(x);
+    std::printf("rho_inf %-3s: max(E − E0) = %+.3e, max(E0 − E) = %.3e, relative to max E_kin %.3e / %.3e\n", rho, up,
+                down, up / kmax, down / kmax);
+    EXPECT_TRUE(finite) << rho;
+    EXPECT_EQ(E.size(), 1001u) << rho;
+    // Generalized-α is not strictly dissipative on this nonlinear system: the energy carries an
+    // O(h²) error that oscillates with the swing (±1e-3 J here), also for ρ∞ < 1. Measured
+    // max(E − E0)/E_kin,max = 4.9e-7 (ρ∞ 0.5) .. 6.7e-7 (0.8, 1); max(E0 − E)/E_kin,max =
+    // 3.6e-5 (0.5) .. 2.2e-5 (1). Bounds ≈ 3x.
+    EXPECT_LT(up, 2e-6 * kmax) << rho;
+    EXPECT_LT(down, 1.1e-4 * kmax) << rho;
+    if (std::string(rho) == "1") {
+      EXPECT_LT(std::max(up, down), 6.5e-5 * kmax) << rho << ": the drift bound of PendulumEnergyDrift";
+    }
+  }
+}
+
+TEST_F(SceneBeams, PendulumQuadratureMatchesInvariant) {
+  // Gauss 7 integrates the SVK force exactly, like the invariant tensors: same trajectory.
+  const Overrides base = {{"t_end", "0.3"}};
+  Overrides q = base, inv = base;
+  q["elastic_path"] = "quadrature";
+  q["quadrature"] = "7";
+  inv["elastic_path"] = "invariant";
+  const SceneRun a = RunInProcess("pendulum", q, "q7"), b = RunInProcess("pendulum", inv, "inv");
+  ASSERT_EQ(a.outcome.status, "ok") << a.outcome.message;
+  ASSERT_EQ(b.outcome.status, "ok") << b.outcome.message;
+  double d = 0;
+  for (const char* c : {"tip_x", "tip_y", "tip_z"}) {
+    const auto x = a.history.column(c), y = b.history.column(c);
+    ASSERT_EQ(x.size(), y.size());
+    for (size_t i = 0; i < x.size(); ++i) d = std::max(d, std::abs(x[i] - y[i]));
+  }
+  std::printf("quadrature 7 vs invariant: max |Δtip| = %.3e m over %zu rows (%.2f s / %.2f s)\n", d,
+              a.history.rows.size(), a.seconds, b.seconds);
+  // measured ~1e-13 m; the brief's target 1e-8
+  EXPECT_LT(d, 1e-8);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cantilever
+// ---------------------------------------------------------------------------------------------
+TEST_F(SceneBeams, CantileverDynamicOscillatesAboutStatic) {
+  // Sudden tip load from rest: tip_z oscillates between 0 and ≈ 2 δ_static; its mean over
+  // whole periods (from t = 0 to the last return to a local maximum near 0) ≈ δ_static.
+  const SceneRun st = RunInProcess("cantilever", {{"mode", "static"}}, "static");
+  ASSERT_EQ(st.outcome.status, "ok") << st.outcome.message;
+  const double zs = st.history.column("tip_z").back();
+  const SceneRun dy =
+      RunInProcess("cantilever", {{"mode", "dynamic"}, {"dt", "5e-4"}, {"t_end", "0.1"}}, "dynamic");
+  ASSERT_EQ(dy.outcome.status, "ok") << dy.outcome.message;
+  const auto t = dy.history.column("t"), z = dy.history.column("tip_z");
+  ASSERT_GT(z.size(), 100u);
+  // last local maximum (z close to 0 again)
+  size_t end = 0;
+  for (size_t i = 1; i + 1 < z.size(); ++i)
+    if (z[i] >= z[i - 1] && z[i] >= z[i + 1] && z[i] > 0.5 * zs) end = i;
+  ASSERT_GT(end, 10u) << "no full period in the run";
+  double integral = 0;
+  for (size_t i = 0; i < end; ++i) integral += 0.5 * (z[i] + z[i + 1]) * (t[i + 1] - t[i]);
+  const double mean = integral / (t[end] - t[0]);
+  const double zmin = *std::min_element(z.begin(), z.end());
+  std::printf("cantilever: static tip_z %.6e, dynamic mean over [0, %.4f] %.6e (%+.2f %%), min %.6e (%.3f x static); "
+              "%.2f s + %.2f s\n",
+              zs, t[end], mean, 100 * (mean / zs - 1), zmin, zmin / zs, st.seconds, dy.seconds);
+  // measured: mean +0.74 % off (higher modes, numerical damping of ρ∞ = 0.9), peak 1.973 x static
+  EXPECT_NEAR(mean / zs, 1.0, 0.03);
+  EXPECT_NEAR(zmin / zs, 2.0, 0.1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameter refusal (ale_scene binary): every bounded numeric parameter of every scene.
+// ---------------------------------------------------------------------------------------------
+TEST_F(SceneBeams, OutOfRangeParametersAreRefused) {
+  const auto scenes = ale::scenes::MakeAllScenes();
+  int checked = 0;
+  for (const auto& sc : scenes) {
+    const json d = json::parse(ale::scenes::DescribeJson(*sc));
+    for (const auto& p : d["parameters"]) {
+      const std::string type = p["type"], name = p["name"];
+      if (type == "vec3") {
+        for (const char* bad : {"1,2", "1,2,3,4", "a,b,c", "1;2;3", ""}) {
+          const Cli r = RunCli({"run", sc->name(), "--set", name + "=" + bad, "--out", "o"});
+          EXPECT_EQ(r.status, 2) << sc->name() << " " << name << "=" << bad;
+          EXPECT_NE(r.err.find("'" + name + "'"), std::string::npos) << r.err;
+          ++checked;
+        }
+        continue;
+      }
+      if (type != "real" && type != "int") continue;
+      std::vector<double> bad;
+      if (!p["min"].is_null()) {
+        const double lo = p["min"];
+        bad.push_back(lo - std::max(1.0, std::abs(lo)));
+        if (p["min_exclusive"].get<bool>()) bad.push_back(lo);
+      }
+      if (!p["max"].is_null()) {
+        const double hi = p["max"];
+        bad.push_back(hi + std::max(1.0, std::abs(hi)));
+        if (p["max_exclusive"].get<bool>()) bad.push_back(hi);
+      }
+      for (double v : bad) {
+        char buf[64];
+        if (type == "int") {
+          std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v));
+        } else {
+          std::snprintf(buf, sizeof buf, "%.17g", v);
+        }
+        const Cli r = RunCli({"run", sc->name(), "--set", name + "=" + buf, "--out", "o"});
+        EXPECT_EQ(r.status, 2) << sc->name() << " " << name << "=" << buf << ": " << r.err;
+        EXPECT_NE(r.err.find("'" + name + "'"), std::string::npos) << r.err;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "o")) << "no output for refused parameters";
+  std::printf("%d refused values checked\n", checked);
+  EXPECT_GT(checked, 30);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Helix (seed §4.1): minutes — stress label only.
+// ---------------------------------------------------------------------------------------------
+class HelixStress : public SceneBeams {};
+
+TEST_F(HelixStress, ReachesFullLoad) {
+  // Named *Stress*: excluded from the default run; `ctest --test-dir build -L stress`.
+  const SceneRun r = RunInProcess("helix", {}, "helix");
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const json& fin = r.summary["final"];
+  const double tw = fin["tip_torsion"].get<double>() / M_PI;
+  std::printf("helix: lambda %.6f, tip_torsion/pi %.5f (paper 0.2556), %ld steps, %.1f s\n",
+              fin["lambda"].get<double>(), tw, r.outcome.steps, r.seconds);
+  EXPECT_DOUBLE_EQ(fin["lambda"].get<double>(), 1.0);
+  EXPECT_NEAR(r.summary["results"]["final_torsion_over_pi"].get<double>(), tw, 1e-12);
+  // measured 0.25549 (100 elements, 1000 load steps, 26 cuts); bound ±0.01
+  EXPECT_NEAR(tw, 0.2556, 0.01);
+}
+
+}  // namespace
