@@ -98,23 +98,18 @@ TEST(Statics, TipForceConvergesToTimoshenko) {
       uz[variant] = -tip.z();
       const double err = std::abs(uz[variant] - theory) / theory;
       errs[variant].push_back(err);
-      if (variant == 0) {
-        EXPECT_LT(err, last[variant]) << "error must decrease with refinement (" << n << " elements)";
-      }
       last[variant] = err;
       EXPECT_NEAR(tip.y(), 0.0, 1e-12);
     }
     std::printf("%9d | %14.6e %12.4e | %14.6e %12.4e | %8.3f\n", n, uz[0], errs[0].back(), uz[1], errs[1].back(),
                 Seconds(t0));
   }
-  // ClampLayer (the scenes' clamp), measured: 4: 1.37e-1, 8: 5.37e-2, 16: 2.33e-2, 32: 1.09e-2
-  // — first order (ratio ≈ 2.2 per halving): the clamped r_h = e_X forbids axial and shear
-  // strain at the root nodes, a stiff boundary layer one element long.
-  EXPECT_LT(errs[0].back(), 0.015);
-  EXPECT_LT(errs[0][1], 0.07);
-  // Face clamp (r_h free at the root), measured: 1.7e-5, 6.5e-6, 5.2e-7, 5.7e-6 — already at
-  // the level where the 3D solid and Timoshenko's κ = 5/6 differ, so not monotone.
-  for (double e : errs[1]) EXPECT_LT(e, 5e-5);
+  // ClampLayer now fixes r, r_x, r_y only (the face clamp); both variants coincide. Measured:
+  // 1.7e-5, 6.5e-6, 5.2e-7, 5.7e-6 — already at the level where the 3D solid and Timoshenko's
+  // κ = 5/6 differ, so not monotone. (With r_h fixed too, the errors were 1.37e-1, 5.37e-2,
+  // 2.33e-2, 1.09e-2: first order, a stiff boundary layer one element long.)
+  for (int v = 0; v < 2; ++v)
+    for (double e : errs[v]) EXPECT_LT(e, 5e-5);
 }
 
 TEST(Statics, AxialStretchExactUniaxial) {
@@ -157,8 +152,9 @@ TEST(Statics, AxialStretchExactUniaxial) {
     EXPECT_NEAR(TipPosition(*m).y(), 0.0, 1e-12);
     EXPECT_NEAR(TipPosition(*m).z(), 0.0, 1e-12);
   }
-  // The plain cantilever (centroid point force, fully clamped root) deviates by the local
-  // effects at both ends, decreasing with refinement.
+  // The plain cantilever with a centroid point force deviates by the local deformation under
+  // the point load, which grows with refinement (a point load on a 3D continuum has no finite
+  // limit): measured +3.0e-3, +6.7e-3, +1.5e-2 for 4, 8, 16 elements. Reported, bounded loosely.
   std::printf("  clamped root, centroid point force:\n");
   for (int n : {4, 8, 16}) {
     auto m = MakeBeam(n);
@@ -168,8 +164,8 @@ TEST(Statics, AxialStretchExactUniaxial) {
     const double u = TipPosition(*m).x() - kL;
     const double rel = (u - exact) / exact;
     std::printf("  %2d elements: elongation %.9e, rel. deviation from exact %+.3e\n", n, u, rel);
-    // measured −2.66e-2, −8.1e-3, +7.8e-3 (root layer too stiff, point load too soft locally)
-    EXPECT_LT(std::abs(rel), n == 4 ? 0.04 : 0.015) << n;
+    EXPECT_GT(rel, 0.0) << n;  // the point load is locally softer than a uniform traction
+    EXPECT_LT(rel, 0.05) << n;
   }
 }
 

@@ -62,6 +62,15 @@ void SolidElement::FillElasticTables(double c, int n, FixedLengthTables* t) cons
           for (int B = 0; B <= A; ++B, ++row)
             t->Q_(row, gp) = s.D[A][0] * s.D[B][0] + s.D[A][1] * s.D[B][1] + s.D[A][2] * s.D[B][2];
       }
+  const int nblk = (np + 7) / 8;
+  t->Dv_.setZero(nblk * 3 * 32 * 8);
+  t->wv_.setZero(nblk * 8);
+  for (int g = 0; g < np; ++g) {
+    const int blk = g / 8, lane = g % 8;
+    t->wv_[g] = t->w_[g];
+    for (int k = 0; k < 3; ++k)
+      for (int A = 0; A < 32; ++A) t->Dv_[((blk * 3 + k) * 32 + A) * 8 + lane] = t->D_(A, 3 * g + k);
+  }
 }
 
 std::shared_ptr<const FixedLengthTables> SolidElement::MakeFixedLength(double c) const {

@@ -102,9 +102,13 @@ const SolidElement& Model::element(int body) const { return bodies_.at(body)->el
 int Model::body_offset(int body) const { return bodies_.at(body)->offset; }
 
 void Model::ClampLayer(int body, int layer) {
+  // A clamped face of a solid has u = 0 on the face: positions and the in-face slopes r,x, r,y
+  // are fixed; the slope r,h normal to the face is not (fixing it too forbids axial and shear
+  // strain at the root and makes bending converge at first order only: measured 5.4 % too
+  // stiff with 8 elements, against ~1e-5 with r,h free).
   const Body& b = *bodies_.at(body);
   for (int n : b.mesh.LayerNodes(layer))
-    for (int k = 0; k < 12; ++k) SetKind(b.offset + b.mesh.node_coordinate(n, k), CoordinateKind::kFixed);
+    for (int k = 0; k < 9; ++k) SetKind(b.offset + b.mesh.node_coordinate(n, k), CoordinateKind::kFixed);
 }
 
 void Model::PinNode(int body, int node) {

@@ -129,6 +129,7 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
     }
     int iters = NewtonAt(sys, kkt, opt.newton, &qt, &mt, &why);
     if (iters < 0 && res.steps > 0) {  // retry from the last converged state without the predictor
+      res.newton_iterations += opt.newton.max_iterations;
       qt = q;
       mt = mu;
       iters = NewtonAt(sys, kkt, opt.newton, &qt, &mt, &why);

@@ -71,6 +71,9 @@ class FixedLengthTables {
   Eigen::MatrixXd D_;
   Eigen::VectorXd w_;
   Eigen::MatrixXd Q_;
+  /// D in point-vectorised layout for the force kernels: point blocks of 8 (np padded with zero
+  /// entries), Dv_[((blk·3 + k)·32 + A)·8 + lane] = ∂S_A/∂X_k at point 8·blk + lane; wv_ padded weights.
+  Eigen::VectorXd Dv_, wv_;
   Mat32 M00_;
   Vec32 m0_;
   std::shared_ptr<const InvariantElastic> invariant_;

@@ -88,7 +88,8 @@ class Model : public DaeSystem {
   void AddConstraint(std::unique_ptr<Constraint> c);
   void AddLoad(std::unique_ptr<Load> l);
 
-  /// Clamps the nodes of `layer` to their current values (all 12 coordinates each).
+  /// Clamps the face of `layer` at its current pose: every node's position and in-face slopes
+  /// r,x, r,y are fixed (u = 0 on the face); the axial slopes r,h stay free.
   void ClampLayer(int body, int layer);
   /// Fixes the position of one node (a spherical joint to ground); two on a line make a hinge.
   void PinNode(int body, int node);
