@@ -109,12 +109,13 @@ class CantileverScene : public Scene {
     rec.SetResult("beam_theory_tip_ux", F.x() * L / (mat.E * A));
     rec.SetResult("beam_theory_tip_uy", F.y() * L * L * L / (3 * mat.E * Iz) + F.y() * L / kGA);
     rec.SetResult("beam_theory_tip_uz", F.z() * L * L * L / (3 * mat.E * Iy) + F.z() * L / kGA);
-    const auto sensors = [&] { return Concat(b->sensors.Tip(m, L), EnergyValues(m)); };
+    EnergyLedger ledger;
+    const auto sensors = [&] { return Concat(b->sensors.Tip(m, L), EnergyValues(m, &ledger)); };
     const auto names = Concat(BeamSensors::TipNames(), EnergyNames());
     if (p.choice("mode") == "static") {
       RunStatics(m, p, rec, sensors, names);
     } else {
-      RunDynamics(m, p, rec, sensors, names);
+      RunDynamics(m, p, rec, sensors, names, {}, &ledger);
     }
   }
 };
@@ -200,14 +201,16 @@ class PendulumScene : public Scene {
     m.SetGravity(p.vec3("gravity"));
     m.Finalize();
     double e0 = std::numeric_limits<double>::quiet_NaN(), drift = 0.0, ekin_max = 0.0;
+    EnergyLedger ledger;
     const auto sensors = [&] {
-      auto v = Concat(b->sensors.Tip(m, L), EnergyValues(m));
-      if (std::isnan(e0)) e0 = v.back();
-      drift = std::max(drift, std::abs(v.back() - e0));
+      auto v = Concat(b->sensors.Tip(m, L), EnergyValues(m, &ledger));
+      const double balance = v[7] + v[8];  // E_total + E_damp: conserved by the exact solution
+      if (std::isnan(e0)) e0 = balance;
+      drift = std::max(drift, std::abs(balance - e0));
       ekin_max = std::max(ekin_max, v[4]);
       return v;
     };
-    RunDynamics(m, p, rec, sensors, Concat(BeamSensors::TipNames(), EnergyNames()));
+    RunDynamics(m, p, rec, sensors, Concat(BeamSensors::TipNames(), EnergyNames()), {}, &ledger);
     rec.SetResult("energy_drift_max", drift);
     rec.SetResult("kinetic_energy_max", ekin_max);
   }

@@ -133,9 +133,9 @@ std::vector<double> BeamSensors::Tip(const Model& m, double h) const {
   return {r.x(), r.y(), r.z(), SectionTwist(F, axis0, d1_0)};
 }
 
-std::vector<double> EnergyValues(const Model& m) {
+std::vector<double> EnergyValues(const Model& m, const EnergyLedger* ledger) {
   const Energies e = m.CalcEnergies();
-  return {e.kinetic, e.strain, e.gravity, e.total()};
+  return {e.kinetic, e.strain, e.gravity, e.total(), ledger ? ledger->damping_work : 0.0};
 }
 
 static std::vector<double> Row(double x, const std::vector<double>& s) {
@@ -182,7 +182,8 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
 }
 
 void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
-                 const std::vector<std::string>& names, const std::function<void(double t)>& before_step) {
+                 const std::vector<std::string>& names, const std::function<void(double t)>& before_step,
+                 EnergyLedger* ledger) {
   std::vector<std::string> cols{"t"};
   cols.insert(cols.end(), names.begin(), names.end());
   rec.SetColumns(cols);
@@ -192,6 +193,10 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
   GeneralizedAlpha ga(m, go);
   m.SetLoadFactor(1.0);
   ga.Initialize(0.0);
+  if (ledger) {
+    ledger->damping_work = 0.0;
+    ledger->last_power = m.CalcDampingPower();
+  }
   rec.Row(Row(0.0, sensors()));
   const double dt = p.real("dt"), t_end = p.real("t_end");
   const long nsteps = std::max(1L, std::lround(t_end / dt));
@@ -200,7 +205,13 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
     if (rec.StopRequested()) return;
     const double t_target = t_end * static_cast<double>(k) / nsteps;
     if (before_step) before_step(ga.time());
+    const double t_before = ga.time();
     const StepReport sr = ga.Step(t_target - ga.time());
+    if (ledger && sr.ok) {
+      const double P = m.CalcDampingPower();
+      ledger->damping_work += 0.5 * (P + ledger->last_power) * (ga.time() - t_before);
+      ledger->last_power = P;
+    }
     rec.AddSteps(sr.substeps);
     rec.AddNewtonIterations(sr.newton_iterations);
     if (sr.rejections > 0) {

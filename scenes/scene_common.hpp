@@ -50,9 +50,18 @@ struct BeamSensors {
 /// (d1 = r,x made orthogonal to t). Radians in (−π, π].
 double SectionTwist(const Mat3& F, const Vec3& axis0, const Vec3& d1_0);
 
-/// Energies as sensor values: E_kin, E_strain, E_grav, E_total.
-std::vector<double> EnergyValues(const Model& m);
-inline std::vector<std::string> EnergyNames() { return {"E_kin", "E_strain", "E_grav", "E_total"}; }
+/// Energy bookkeeping of a run: the damping work W_d = ∫ P_d dt (trapezoidal rule over the
+/// accepted steps), updated by RunDynamics after every step.
+struct EnergyLedger {
+  double damping_work = 0.0;
+  double last_power = 0.0;
+};
+
+/// Energies as sensor values: E_kin, E_strain, E_grav, E_total (= kinetic + strain + gravity
+/// + potential of conservative loads), E_damp (work done by damping so far; E_total + E_damp
+/// is conserved by the exact solution).
+std::vector<double> EnergyValues(const Model& m, const EnergyLedger* ledger = nullptr);
+inline std::vector<std::string> EnergyNames() { return {"E_kin", "E_strain", "E_grav", "E_total", "E_damp"}; }
 
 /// Load stepping with recording: rows (lambda, sensors()) every `output_every` converged
 /// increments and at λ = 1; throws std::runtime_error with the solver's message on failure.
@@ -61,6 +70,7 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
 
 /// Generalized-α run from t = 0 to t_end with recording every `output_every` steps.
 void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
-                 const std::vector<std::string>& names, const std::function<void(double t)>& before_step = {});
+                 const std::vector<std::string>& names, const std::function<void(double t)>& before_step = {},
+                 EnergyLedger* ledger = nullptr);
 
 }  // namespace ale::scenes

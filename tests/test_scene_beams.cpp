@@ -143,6 +143,25 @@ class SceneBeams : public ::testing::Test {
 // ---------------------------------------------------------------------------------------------
 // Pendulum (seed §4.2)
 // ---------------------------------------------------------------------------------------------
+// Energy bookkeeping with damping: the work done by the mass-proportional damping force
+// (E_damp, trapezoidal integral of α q̇ᵀMq̇) closes the balance E_total + E_damp = E(0).
+TEST_F(SceneBeams, DampedPendulumEnergyBalanceCloses) {
+  const SceneRun r = RunInProcess(
+      "pendulum", {{"elements", "1"}, {"dt", "1e-3"}, {"t_end", "0.5"}, {"rho_inf", "1"}, {"damping", "2"}}, "pd");
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const auto E = r.history.column("E_total"), W = r.history.column("E_damp"), K = r.history.column("E_kin");
+  ASSERT_EQ(E.size(), W.size());
+  double drift = 0;
+  for (size_t i = 0; i < E.size(); ++i) drift = std::max(drift, std::abs(E[i] + W[i] - E[0] - W[0]));
+  const double kmax = *std::max_element(K.begin(), K.end());
+  std::printf("damped pendulum: E_damp(end) = %.4f J, max|E_total + E_damp - E(0)| = %.3e J (%.2e of max E_kin)\n",
+              W.back(), drift, drift / kmax);
+  EXPECT_GT(W.back(), 0.05 * kmax) << "damping must dissipate a visible part of the energy";
+  // Without the damping work the balance would be off by W.back(); with it, by the time
+  // discretisation only.
+  EXPECT_LT(drift, 5e-5 * kmax);  // measured 6.3e-6
+}
+
 TEST_F(SceneBeams, PendulumEnergyDrift) {
   // 1 element, dt = 1e-3, t_end = 1, ρ∞ = 1, undamped.
   const SceneRun r = RunInProcess("pendulum", {{"elements", "1"}, {"dt", "1e-3"}, {"t_end", "1"}, {"rho_inf", "1"}},

@@ -188,6 +188,12 @@ int Slot(const SparseMatrix& A, int row, int col) {
   const int* it = std::lower_bound(begin, end, row);
   return (it != end && *it == row) ? static_cast<int>(it - A.innerIndexPtr()) : -1;
 }
+// The 98 element values of a global vector.
+Vec98 GatherElement(const std::array<int, 98>& dofs, int offset, const Eigen::VectorXd& x) {
+  Vec98 r;
+  for (int i = 0; i < 98; ++i) r[i] = x[offset + dofs[i]];
+  return r;
+}
 void AddAt(SparseMatrix* A, int row, int col, double value) {
   const int s = Slot(*A, row, col);
   if (s < 0) throw ComputationError("ale::Model: internal error: entry outside the sparsity pattern");
@@ -279,12 +285,8 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
     const double alpha = b.options.mass_damping;
     for (int e = 0; e < b.mesh.num_elements(); ++e, ++slot_index) {
       const auto dofs = b.mesh.element_coordinates(e);
-      Vec98 q, v, acc;
-      for (int i = 0; i < 98; ++i) {
-        q[i] = q_[b.offset + dofs[i]];
-        v[i] = v_[b.offset + dofs[i]];
-        acc[i] = a_[b.offset + dofs[i]];
-      }
+      const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_),
+                  acc = GatherElement(dofs, b.offset, a_);
       const std::vector<int>& slots = element_slots_[slot_index];
       if (const FixedLengthTables* tab = b.element_table[e]) {
         // Conventional ANCF: constant M = M_c ⊗ I3, no ALE terms (notes §4).
@@ -485,11 +487,7 @@ Energies Model::CalcEnergies() const {
     const Body& b = *bp;
     for (int e = 0; e < b.mesh.num_elements(); ++e) {
       const auto dofs = b.mesh.element_coordinates(e);
-      Vec98 q, v;
-      for (int i = 0; i < 98; ++i) {
-        q[i] = q_[b.offset + dofs[i]];
-        v[i] = v_[b.offset + dofs[i]];
-      }
+      const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_);
       if (const FixedLengthTables* tab = b.element_table[e]) {
         const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v);
         en.kinetic += 0.5 * (ve * tab->compact_mass()).cwiseProduct(ve).sum();
@@ -505,6 +503,33 @@ Energies Model::CalcEnergies() const {
   }
   for (const auto& l : loads_) en.loads += l->Potential(q_, load_factor_);
   return en;
+}
+
+double Model::CalcDampingPower() const {
+  double P = 0.0;
+  for (const auto& bp : bodies_) {
+    const Body& b = *bp;
+    const double alpha = b.options.mass_damping, beta = b.options.element.stiffness_damping;
+    if (alpha == 0.0 && beta == 0.0) continue;
+    for (int e = 0; e < b.mesh.num_elements(); ++e) {
+      const auto dofs = b.mesh.element_coordinates(e);
+      const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_);
+      if (const FixedLengthTables* tab = b.element_table[e]) {
+        const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v);
+        if (alpha != 0.0) P += alpha * (ve * tab->compact_mass()).cwiseProduct(ve).sum();
+        if (beta != 0.0) {
+          Vec96 fd, f0;
+          b.element.CalcElasticForce(*tab, ee, &ve, &fd);
+          b.element.CalcElasticForce(*tab, ee, nullptr, &f0);
+          P += (fd - f0).dot(Eigen::Map<const Vec96>(ve.data()));
+        }
+      } else if (alpha != 0.0) {
+        const InertiaTables it = b.element.CalcInertiaTables(q[kH2] - q[kH1]);
+        P += 2.0 * alpha * b.element.CalcKineticEnergy(it, q, v);
+      }
+    }
+  }
+  return P;
 }
 
 double Model::BodyMass(int body) const {

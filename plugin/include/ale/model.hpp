@@ -129,6 +129,9 @@ class Model : public DaeSystem {
   Vec3 Velocity(int body, const Vec3& X) const;
 
   Energies CalcEnergies() const;
+  /// Power dissipated by damping at the current state [W]: α q̇ᵀ M q̇ (mass-proportional) plus
+  /// q̇ᵀ (F^e(q, q̇) − F^e(q, 0)) (Kelvin–Voigt). Integrated over time it is the damping work.
+  double CalcDampingPower() const;
   /// Total mass of each body's elements (ρ·volume of its current material domain).
   double BodyMass(int body) const;
 
