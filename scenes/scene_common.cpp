@@ -62,8 +62,10 @@ ParamSpec ElasticPathParam() {
                      {"quadrature", "invariant"});
 }
 ParamSpec LinearSolverParam() {
-  return ChoiceParam("linear_solver", "sparselu", "sparse direct solver of the Newton iterations",
-                     {"umfpack", "klu", "sparselu", "cholmod"});
+  return ChoiceParam("linear_solver", "sparselu",
+                     "sparse direct solver of the Newton iterations (auto: CHOLMOD Cholesky for symmetric systems "
+                     "without constraints, else Eigen SparseLU)",
+                     {"auto", "umfpack", "klu", "sparselu", "cholmod"});
 }
 ParamSpec DtParam(const std::string& def) {
   return RealParam("dt", def, "s", "time step of the generalized-α method", 0.0, 10.0, true);

@@ -266,6 +266,22 @@ TEST_F(SceneBeams, PendulumQuadratureMatchesInvariant) {
   EXPECT_LT(d, 1e-8);
 }
 
+// Every linear solver backend gives the same trajectory (the pendulum's iteration matrix is
+// symmetric positive definite, so `auto` takes CHOLMOD's Cholesky path).
+TEST_F(SceneBeams, PendulumLinearSolversAgree) {
+  const SceneRun ref = RunInProcess("pendulum", {{"t_end", "0.2"}, {"elements", "2"}}, "slu");
+  ASSERT_EQ(ref.outcome.status, "ok") << ref.outcome.message;
+  for (const char* ls : {"auto", "umfpack", "klu"}) {
+    const SceneRun r = RunInProcess("pendulum", {{"t_end", "0.2"}, {"elements", "2"}, {"linear_solver", ls}}, ls);
+    ASSERT_EQ(r.outcome.status, "ok") << ls << ": " << r.outcome.message;
+    const auto x = ref.history.column("tip_z"), y = r.history.column("tip_z");
+    ASSERT_EQ(x.size(), y.size());
+    double d = 0;
+    for (size_t i = 0; i < x.size(); ++i) d = std::max(d, std::abs(x[i] - y[i]));
+    EXPECT_LT(d, 1e-9) << ls;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Cantilever
 // ---------------------------------------------------------------------------------------------

@@ -40,7 +40,7 @@ void GeneralizedAlpha::Initialize(double t0) {
   const Eigen::VectorXd zero_a = Eigen::VectorXd::Zero(n), zero_l = Eigen::VectorXd::Zero(m);
   Eigen::VectorXd r, phi;
   sys_.Evaluate(t_, q_, v_, zero_a, zero_l, 1.0, 0.0, 0.0, &r, &phi, &A_, nullptr);
-  if (!kkt_.Factorize(&A_, n, sys_.pattern_version())) {
+  if (!kkt_.Factorize(&A_, n, sys_.pattern_version(), sys_.symmetric_tangent())) {
     throw ComputationError("ale::GeneralizedAlpha::Initialize: the mass matrix (with constraints) is singular at t = " +
                            std::to_string(t0) + "; check that every free coordinate carries mass or is constrained");
   }
@@ -114,7 +114,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why) {
     }
     last_res = res;
     if (since_factor >= opt_.newton.reuse_tangent) {
-      if (!kkt_.Factorize(&A_, n, sys_.pattern_version())) {
+      if (!kkt_.Factorize(&A_, n, sys_.pattern_version(), sys_.symmetric_tangent())) {
         *why = "singular iteration matrix";
         return false;
       }

@@ -10,16 +10,18 @@
 namespace ale {
 
 LinearSolverKind ParseLinearSolverKind(const std::string& name) {
+  if (name == "auto") return LinearSolverKind::kAuto;
   if (name == "umfpack") return LinearSolverKind::kUmfpack;
   if (name == "klu") return LinearSolverKind::kKlu;
   if (name == "sparselu") return LinearSolverKind::kSparseLU;
   if (name == "cholmod") return LinearSolverKind::kCholmod;
   throw InvalidArgument("ale::ParseLinearSolverKind: linear solver '" + name +
-                        "' is unknown (use umfpack, klu, sparselu or cholmod)");
+                        "' is unknown (use auto, umfpack, klu, sparselu or cholmod)");
 }
 
 const char* LinearSolverName(LinearSolverKind kind) {
   switch (kind) {
+    case LinearSolverKind::kAuto: return "auto";
     case LinearSolverKind::kUmfpack: return "umfpack";
     case LinearSolverKind::kKlu: return "klu";
     case LinearSolverKind::kSparseLU: return "sparselu";
@@ -33,16 +35,33 @@ struct LinearSolver::Impl {
   Eigen::KLU<SparseMatrix> klu;
   Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> slu;
   Eigen::CholmodSimplicialLDLT<SparseMatrix, Eigen::Lower> chol;
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt;
 };
 
 LinearSolver::LinearSolver(LinearSolverKind kind) : kind_(kind), impl_(std::make_unique<Impl>()) {}
 LinearSolver::~LinearSolver() = default;
 
-bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version) {
+bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version, bool symmetric) {
+  ++numeric_count_;
+  used_cholesky_ = false;
+  if (kind_ == LinearSolverKind::kAuto && symmetric) {
+    if (chol_version_ != pattern_version) {
+      impl_->llt.analyzePattern(A);
+      chol_version_ = pattern_version;
+      ++symbolic_count_;
+    }
+    impl_->llt.factorize(A);
+    if (impl_->llt.info() == Eigen::Success) {
+      used_cholesky_ = true;
+      last_backend_ = "cholmod-llt";
+      return true;
+    }
+    // not positive definite: LU below
+  }
   const bool analyse = pattern_version != version_;
   version_ = pattern_version;
   if (analyse) ++symbolic_count_;
-  ++numeric_count_;
+  last_backend_ = LinearSolverName(kind_ == LinearSolverKind::kAuto ? LinearSolverKind::kSparseLU : kind_);
   switch (kind_) {
     case LinearSolverKind::kUmfpack:
       if (analyse) impl_->umf.analyzePattern(A);
@@ -52,6 +71,7 @@ bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version) {
       if (analyse) impl_->klu.analyzePattern(A);
       impl_->klu.factorize(A);
       return impl_->klu.info() == Eigen::Success;
+    case LinearSolverKind::kAuto:
     case LinearSolverKind::kSparseLU:
       if (analyse) impl_->slu.analyzePattern(A);
       impl_->slu.factorize(A);
@@ -65,9 +85,11 @@ bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version) {
 }
 
 Eigen::VectorXd LinearSolver::Solve(const Eigen::VectorXd& b) const {
+  if (used_cholesky_) return impl_->llt.solve(b);
   switch (kind_) {
     case LinearSolverKind::kUmfpack: return impl_->umf.solve(b);
     case LinearSolverKind::kKlu: return impl_->klu.solve(b);
+    case LinearSolverKind::kAuto:
     case LinearSolverKind::kSparseLU: return impl_->slu.solve(b);
     case LinearSolverKind::kCholmod: return impl_->chol.solve(b);
   }

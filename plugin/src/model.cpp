@@ -148,6 +148,14 @@ void Model::Finalize() {
       }
     }
   }
+  symmetric_ = true;
+  for (const auto& b : bodies_) {
+    if (b->options.element.stiffness_damping != 0.0) symmetric_ = false;
+    for (const FixedLengthTables* t : b->element_table)
+      if (!t) symmetric_ = false;  // ALE element: F^a and the h rows are not symmetric
+  }
+  for (const auto& l : loads_)
+    if (!l->symmetric_tangent()) symmetric_ = false;
   BuildPattern();
   finalized_ = true;
   ++pattern_version_;

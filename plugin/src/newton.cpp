@@ -17,7 +17,7 @@ void NewtonOptions::Validate() const {
              "must be in 1..1000");
 }
 
-bool KktSolver::Factorize(SparseMatrix* A, int n, int pattern_version) {
+bool KktSolver::Factorize(SparseMatrix* A, int n, int pattern_version, bool symmetric) {
   n_ = n;
   const int N = static_cast<int>(A->rows());
   s_ = 1.0;
@@ -31,7 +31,7 @@ bool KktSolver::Factorize(SparseMatrix* A, int n, int pattern_version) {
         if (it.row() >= n) it.valueRef() *= s_;
       }
   }
-  return solver_.Factorize(*A, pattern_version);
+  return solver_.Factorize(*A, pattern_version, symmetric && N == n);
 }
 
 Eigen::VectorXd KktSolver::Solve(const Eigen::VectorXd& b) const {

@@ -51,7 +51,7 @@ int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, Eigen::Ve
       return it;
     }
     if (it == opt.max_iterations) break;
-    if (!kkt.Factorize(&A, n, sys.pattern_version())) {
+    if (!kkt.Factorize(&A, n, sys.pattern_version(), sys.symmetric_tangent())) {
       *why = "singular iteration matrix";
       return -1;
     }

@@ -35,6 +35,10 @@ class DaeSystem {
   /// Stores a state at time t (prescribed coordinates follow t).
   virtual void SetState(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) = 0;
 
+  /// True if the iteration matrix is symmetric (no ALE terms, no Kelvin–Voigt damping, no
+  /// non-symmetric load stiffness): lets the solvers use a Cholesky factorisation.
+  virtual bool symmetric_tangent() const { return false; }
+
   /// Scales every external load (statics: the load factor λ of the load stepping).
   virtual void SetLoadFactor(double factor) = 0;
 };

@@ -11,26 +11,30 @@
 namespace ale {
 
 enum class LinearSolverKind {
-  kUmfpack,    ///< SuiteSparse UMFPACK (unsymmetric multifrontal LU): default
+  kAuto,       ///< CHOLMOD supernodal LLᵀ for symmetric positive definite matrices, else SparseLU
+  kUmfpack,    ///< SuiteSparse UMFPACK (unsymmetric multifrontal LU)
   kKlu,        ///< SuiteSparse KLU (circuit-style LU, BTF ordering)
-  kSparseLU,   ///< Eigen's SparseLU (supernodal LU, no SuiteSparse)
+  kSparseLU,   ///< Eigen's SparseLU (supernodal LU, no SuiteSparse): default of the solvers
   kCholmod,    ///< SuiteSparse CHOLMOD LDLᵀ: symmetric matrices only (no ALE terms, no non-symmetric loads)
 };
 
-/// Parses "umfpack", "klu", "sparselu", "cholmod"; throws ale::InvalidArgument otherwise.
+/// Parses "auto", "umfpack", "klu", "sparselu", "cholmod"; throws ale::InvalidArgument otherwise.
 LinearSolverKind ParseLinearSolverKind(const std::string& name);
 const char* LinearSolverName(LinearSolverKind kind);
 
 class LinearSolver {
  public:
-  explicit LinearSolver(LinearSolverKind kind = LinearSolverKind::kUmfpack);
+  explicit LinearSolver(LinearSolverKind kind = LinearSolverKind::kAuto);
   ~LinearSolver();
   LinearSolver(const LinearSolver&) = delete;
   LinearSolver& operator=(const LinearSolver&) = delete;
 
   /// Factorises A (symbolic analysis only when `pattern_version` differs from the last one).
-  /// Returns false if the matrix is numerically singular.
-  bool Factorize(const SparseMatrix& A, int pattern_version);
+  /// `symmetric` tells kAuto that A is symmetric (it then tries Cholesky and falls back to LU
+  /// when A is not positive definite). Returns false if the matrix is numerically singular.
+  bool Factorize(const SparseMatrix& A, int pattern_version, bool symmetric = false);
+  /// The backend the last factorisation used (kAuto resolves to kCholmod... or kSparseLU).
+  const char* last_backend() const { return last_backend_; }
   /// Solves A x = b with the last factorisation.
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
 
@@ -42,8 +46,10 @@ class LinearSolver {
   struct Impl;
   LinearSolverKind kind_;
   std::unique_ptr<Impl> impl_;
-  int version_ = -1;
+  int version_ = -1, chol_version_ = -1;
   long symbolic_count_ = 0, numeric_count_ = 0;
+  bool used_cholesky_ = false;
+  const char* last_backend_ = "none";
 };
 
 }  // namespace ale

@@ -32,6 +32,7 @@ class PlateMoment : public Load {
   PlateMoment(int directors, const Vec3& M) : directors_(directors), M_(M) {}
   void Add(const Eigen::VectorXd& q, double factor, Eigen::VectorXd* Q, Triplets* dQ) const override;
   double Potential(const Eigen::VectorXd&, double) const override;
+  bool symmetric_tangent() const override { return false; }
 
  private:
   int directors_;

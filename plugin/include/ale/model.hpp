@@ -59,6 +59,8 @@ class Load {
   virtual ~Load() = default;
   /// Adds factor·Q to Q; appends factor·∂Q/∂q to dQ if non-null.
   virtual void Add(const Eigen::VectorXd& q, double factor, Eigen::VectorXd* Q, Triplets* dQ) const = 0;
+  /// False if ∂Q/∂q is not symmetric (non-conservative loads).
+  virtual bool symmetric_tangent() const { return true; }
   /// Potential energy (−work) for conservative loads; NaN for non-conservative ones.
   virtual double Potential(const Eigen::VectorXd& q, double factor) const = 0;
 };
@@ -145,6 +147,7 @@ class Model : public DaeSystem {
   void GetState(Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const override;
   void SetState(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) override;
   void SetLoadFactor(double factor) override { load_factor_ = factor; }
+  bool symmetric_tangent() const override { return symmetric_; }
   double load_factor() const { return load_factor_; }
 
   /// Evaluates Φ at the current global q (constraint check for sensors and tests).
@@ -173,6 +176,7 @@ class Model : public DaeSystem {
   bool finalized_ = false;
   int pattern_version_ = 0;
   int last_ale_elements_ = 0;
+  bool symmetric_ = false;
   SparseMatrix pattern_;  // (n + m)² with every entry any evaluation may write
   std::vector<std::vector<int>> element_slots_;  // per (body, element): 98*98 value slots or −1
 };
