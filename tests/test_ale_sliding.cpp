@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "ale/generalized_alpha.hpp"
+#include "ale/loads.hpp"
 #include "ale/model.hpp"
 
 namespace {
@@ -101,6 +102,73 @@ TEST(AleSliding, StraightBeamSlidingOutOfHubStaysUnstrained) {
   EXPECT_LT(max_verr, 1e-7);  // measured 1.5e-9 m/s (v = 0.1 m/s)
   EXPECT_LT(max_mass_err, 1e-13);  // mass outside the hub equals ρ·A·L(t)
   EXPECT_GT(m.last_ale_elements(), 0) << "the boundary element must take the ALE path";
+}
+
+// A strip pulled out of a frictionless guide by an axial force F at its tip, with the
+// material coordinate of the guide (exit) layer FREE: its motion comes from the dynamics (the
+// h row of the boundary element). Analytic result — momentum balance of the material outside
+// the guide, whose inflowing mass already moves at the strip's speed u (a rigid translation of
+// the material is an admissible virtual displacement of the ALE discretisation):
+//   ρ A L u̇ = F,   L̇ = u,   L(0) = L0, u(0) = 0,
+// integrated here independently with RK4 at 1e-4 s. The strip is stiff (EA = 1e8 N), so its
+// elastic stretch (F L/EA ≈ 2e-7 m) is the model's only departure from the rigid result.
+TEST(AleSliding, FreeMaterialCoordinateObeysMomentumBalance) {
+  const double F = 10.0, dt = 1e-3, t_end = 0.5;
+  Model m;
+  ale::BoxMeshSpec ms;
+  ms.length = kL0;
+  ms.width = kW;
+  ms.height = kH;
+  ms.elements = 3;
+  ms.placement.R.col(0) = Vec3::UnitY();
+  ms.placement.R.col(1) = Vec3::UnitZ();
+  ms.placement.R.col(2) = Vec3::UnitX();
+  ale::BodyOptions bo;
+  bo.material = {kE, kNu, kRho};
+  m.AddBody(ms, bo);
+  const ale::BoxMesh& mesh = m.mesh(0);
+  for (int n : mesh.LayerNodes(0))
+    for (int k = 0; k < 12; ++k) m.SetKind(mesh.node_coordinate(n, k), CoordinateKind::kFixed);
+  const int hub = mesh.layer_coordinate(0);
+  m.SetKind(hub, CoordinateKind::kFree);
+  const double h_tip = m.q()[mesh.layer_coordinate(mesh.num_layers() - 1)];
+  m.AddLoad(std::make_unique<ale::PointForce>(m, 0, Vec3(0.5 * kW, 0.5 * kH, h_tip), Vec3(F, 0, 0)));
+  m.Finalize();
+  ale::GeneralizedAlphaOptions go;
+  go.rho_inf = 0.8;
+  ale::GeneralizedAlpha ga(m, go);
+  ga.Initialize(0.0);
+  double L = kL0, u = 0.0, max_L = 0.0, max_u = 0.0;
+  const double k = F / (kRho * kW * kH);
+  const auto rhs = [k](double LL, double uu, double* dL, double* du) {
+    *dL = uu;
+    *du = k / LL;
+  };
+  const int steps = static_cast<int>(std::lround(t_end / dt));
+  for (int s = 1; s <= steps; ++s) {
+    const ale::StepReport r = ga.Step(dt);
+    ASSERT_TRUE(r.ok) << r.message;
+    for (int j = 0; j < 10; ++j) {  // RK4 reference
+      const double h = dt / 10;
+      double a1, b1, a2, b2, a3, b3, a4, b4;
+      rhs(L, u, &a1, &b1);
+      rhs(L + 0.5 * h * a1, u + 0.5 * h * b1, &a2, &b2);
+      rhs(L + 0.5 * h * a2, u + 0.5 * h * b2, &a3, &b3);
+      rhs(L + h * a3, u + h * b3, &a4, &b4);
+      L += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+      u += h / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+    }
+    const double L_model = h_tip - m.q()[hub], u_model = -m.v()[hub];
+    max_L = std::max(max_L, std::abs(L_model - L) / L);
+    max_u = std::max(max_u, std::abs(u_model - u));  // relative to u(t_end) below
+  }
+  max_u /= u;
+  std::printf("free exit coordinate: L(%g s) = %.9f m (reference %.9f), max rel. error L %.2e, "
+              "max |u − u_ref| / u(t_end) %.2e\n",
+              t_end, h_tip - m.q()[hub], L, max_L, max_u);
+  EXPECT_GT(L - kL0, 0.1) << "the strip must actually slide out";
+  EXPECT_LT(max_L, 1e-5);  // measured ~4e-8 (elastic stretch + time discretisation)
+  EXPECT_LT(max_u, 1e-3);  // the axial elastic waves (≈ F/√(EA ρA) = 5e-4 m/s) ride on u
 }
 
 }  // namespace
