@@ -383,3 +383,93 @@ TEST_F(HelixStress, ReachesFullLoad) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Axially moving beam (seed §4.3): deploy and retract with boundary elements
+// ---------------------------------------------------------------------------------------------
+namespace {
+constexpr double kDepA = 0.154 * 0.00952, kDepRho = 2738.6, kDepE = 6.8335e10;
+constexpr double kDepI = 0.154 * 0.00952 * 0.00952 * 0.00952 / 12.0;
+}  // namespace
+
+TEST_F(SceneBeams, DeployOscillatesAtCantileverFrequencyAndSplitsSmoothly) {
+  const SceneRun r =
+      RunInProcess("deploy", {{"t_end", "3.2"}, {"dt", "2e-3"}, {"output_every", "1"}}, "deploy");
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const auto t = r.history.column("t"), z = r.history.column("tip_transverse"), L = r.history.column("length"),
+             n = r.history.column("n_elements"), mass = r.history.column("mass");
+  // Mass outside the hub = ρ A L(t) at every row.
+  double mass_err = 0;
+  for (size_t i = 0; i < t.size(); ++i) mass_err = std::max(mass_err, std::abs(mass[i] / (kDepRho * kDepA * L[i]) - 1));
+  EXPECT_LT(mass_err, 1e-12);
+  // One split at L = 1.8 + 0.9 − 0.6 ... i.e. when the boundary element reaches L_max = 0.9 (t = 3 s).
+  const auto& ev = r.summary["events"];
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0]["kind"], "insert");
+  EXPECT_EQ(ev[0]["n_elements"], 4);
+  EXPECT_NEAR(ev[0]["t"].get<double>(), 3.0, 2.5e-3);
+  // Energy and position are continuous across the split (new nodes come from the interpolation).
+  EXPECT_LT(r.summary["results"]["max_energy_jump"].get<double>(), 1e-9);  // measured 2e-15 J
+  double max_dz = 0, dz_event = 0;
+  for (size_t i = 1; i < t.size(); ++i) {
+    const double d = std::abs(z[i] - z[i - 1]);
+    if (n[i] != n[i - 1]) dz_event = std::max(dz_event, d);
+    else max_dz = std::max(max_dz, d);
+  }
+  EXPECT_LE(dz_event, 1.5 * max_dz) << "tip jumps at the split";
+  // Oscillation period against the first cantilever frequency of the current length.
+  // Reference: ω1(L) = 1.8751² √(EI/(ρ A L⁴)) (Euler–Bernoulli), corrected by the model's
+  // static stiffness ratio κ = P_model/P_beam (from the pre-load that produced δ0; ν = 0.3 makes
+  // the ANCF solid stiffer: Poisson locking), ω = ω1 √κ. Tolerance 4 %, the sum of: the
+  // difference between the static (tip-load) and the first-mode stiffness ratio (≈ 1 %), the
+  // length change during a period (v T / L ≈ 2 %, to first order removed by taking L at
+  // mid-period), the axial-speed effect v/(ω L) < 0.5 % and the 3-element discretisation of the
+  // mode shape (≈ 0.5 %). Measured: 2.7 % worst (the first periods).
+  const double kappa = r.summary["results"]["preload_force"].get<double>() /
+                       r.summary["results"]["preload_force_beam_theory"].get<double>();
+  std::vector<double> crossings;
+  for (size_t i = 1; i < t.size() && t[i] < 2.9; ++i)
+    if ((z[i - 1] < 0) != (z[i] < 0)) crossings.push_back(t[i - 1] + (t[i] - t[i - 1]) * z[i - 1] / (z[i - 1] - z[i]));
+  ASSERT_GE(crossings.size(), 6u);
+  double worst = 0;
+  for (size_t k = 2; k < crossings.size(); ++k) {
+    const double T = crossings[k] - crossings[k - 2], tm = 0.5 * (crossings[k] + crossings[k - 2]);
+    const double Lm = 1.8 + 0.1 * tm;
+    const double w = 1.8751 * 1.8751 * std::sqrt(kDepE * kDepI / (kDepRho * kDepA * Lm * Lm * Lm * Lm)) * std::sqrt(kappa);
+    worst = std::max(worst, std::abs(T * w / (2 * M_PI) - 1));
+  }
+  std::printf("deploy: stiffness ratio %.4f, %zu half periods, worst period error vs cantilever %.3e, mass err %.1e\n",
+              kappa, crossings.size() - 1, worst, mass_err);
+  EXPECT_LT(worst, 0.04);
+}
+
+TEST_F(SceneBeams, RetractMergesBoundaryElement) {
+  const SceneRun r = RunInProcess("retract", {{"t_end", "3.2"}, {"dt", "2e-3"}, {"output_every", "1"}}, "retract");
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const auto t = r.history.column("t"), L = r.history.column("length"), mass = r.history.column("mass"),
+             Es = r.history.column("E_strain"), n = r.history.column("n_elements");
+  double mass_err = 0;
+  for (size_t i = 0; i < t.size(); ++i) mass_err = std::max(mass_err, std::abs(mass[i] / (kDepRho * kDepA * L[i]) - 1));
+  EXPECT_LT(mass_err, 1e-12);
+  const auto& ev = r.summary["events"];
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0]["kind"], "remove");
+  EXPECT_EQ(ev[0]["n_elements"], 4);
+  EXPECT_NEAR(ev[0]["t"].get<double>(), 3.0, 2.5e-3);
+  // The merge drops a node layer, and the merged element's cubic field differs from the two old
+  // ones by ~1e-5 m, which the stiff axial direction (EA = 1e8 N) turns into a strain-energy
+  // spike: measured 0.029 J on a total of 0.06 J, ringing down within ~10 ms. Bounded here; a
+  // projection of the old field onto the merged element would be the remedy (not done).
+  const double jump = r.summary["results"]["max_energy_jump"].get<double>();
+  std::printf("retract: merge energy jump %.4f J, mass err %.1e\n", jump, mass_err);
+  EXPECT_LT(jump, 0.05);
+  size_t ie = 0;
+  for (size_t i = 1; i < t.size(); ++i)
+    if (n[i] != n[i - 1]) ie = i;
+  ASSERT_GT(ie, 0u);
+  for (size_t i = ie; i < t.size(); ++i)
+    if (t[i] > t[ie] + 0.02) {
+      EXPECT_LT(Es[i], 1.5 * Es[ie - 1]) << "the spike must ring down";
+      break;
+    }
+}

@@ -83,7 +83,6 @@ TEST(Statics, TipForceConvergesToTimoshenko) {
   std::printf("Timoshenko tip deflection %.6e m (bending %.6e, shear %.6e)\n", theory, bending, shear);
   std::printf("%9s | %14s %12s | %14s %12s | %8s\n", "elements", "ClampLayer", "rel. error", "face clamp",
               "rel. error", "time[s]");
-  double last[2] = {1e300, 1e300};
   std::vector<double> errs[2];
   for (int n : {4, 8, 16, 32}) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -98,7 +97,6 @@ TEST(Statics, TipForceConvergesToTimoshenko) {
       uz[variant] = -tip.z();
       const double err = std::abs(uz[variant] - theory) / theory;
       errs[variant].push_back(err);
-      last[variant] = err;
       EXPECT_NEAR(tip.y(), 0.0, 1e-12);
     }
     std::printf("%9d | %14.6e %12.4e | %14.6e %12.4e | %8.3f\n", n, uz[0], errs[0].back(), uz[1], errs[1].back(),

@@ -19,6 +19,16 @@ void BoxMeshSpec::Validate() const {
   ThrowIfNot(across_y >= 1 && across_y <= 64, "ale::BoxMeshSpec", "across_y", across_y, "must be in 1..64");
   ThrowIfNotFinite("ale::BoxMeshSpec", "h0", h0);
   for (int i = 0; i < 3; ++i) ThrowIfNotFinite("ale::BoxMeshSpec", "placement.origin", placement.origin[i]);
+  if (!layer_h.empty()) {
+    ThrowIfNot(static_cast<int>(layer_h.size()) == elements + 1, "ale::BoxMeshSpec", "layer_h size",
+               static_cast<double>(layer_h.size()), "must equal elements + 1");
+    ThrowIfNot(std::abs(layer_h.front() - h0) <= 1e-12 * (1 + std::abs(h0)), "ale::BoxMeshSpec", "layer_h[0]",
+               layer_h.front(), "must equal h0");
+    ThrowIfNot(std::abs(layer_h.back() - h0 - length) <= 1e-12 * (1 + std::abs(h0) + length), "ale::BoxMeshSpec",
+               "layer_h[last]", layer_h.back(), "must equal h0 + length");
+    for (size_t i = 1; i < layer_h.size(); ++i)
+      ThrowIfNot(layer_h[i] > layer_h[i - 1], "ale::BoxMeshSpec", "layer_h", layer_h[i], "must increase strictly");
+  }
   const double det = placement.R.determinant();
   const double orth = (placement.R.transpose() * placement.R - Mat3::Identity()).norm();
   ThrowIfNot(std::isfinite(det) && std::abs(det - 1.0) < 1e-9 && orth < 1e-9, "ale::BoxMeshSpec",
@@ -27,8 +37,11 @@ void BoxMeshSpec::Validate() const {
 
 BoxMesh::BoxMesh(const BoxMeshSpec& spec) : spec_(spec) {
   spec_.Validate();
-  layer_h_.resize(spec_.elements + 1);
-  for (int l = 0; l <= spec_.elements; ++l) layer_h_[l] = spec_.h0 + spec_.length * l / spec_.elements;
+  layer_h_ = spec_.layer_h;
+  if (layer_h_.empty()) {
+    layer_h_.resize(spec_.elements + 1);
+    for (int l = 0; l <= spec_.elements; ++l) layer_h_[l] = spec_.h0 + spec_.length * l / spec_.elements;
+  }
 }
 
 std::array<int, 8> BoxMesh::element_nodes(int e) const {

@@ -489,6 +489,25 @@ Vec3 Model::Velocity(int body, const Vec3& X) const {
   return rd;
 }
 
+void Model::Interpolate(int body, const Vec3& X, const Eigen::VectorXd& field, bool material_rate, Vec3* value,
+                        Mat3* gradient) const {
+  double zeta;
+  const int iz = FindElement(body, X[2], &zeta);
+  const Body& b = *bodies_[body];
+  const PointEval p = EvalPoint(b.mesh, q_, b.offset, X, iz);
+  Vec3 r = Vec3::Zero();
+  Mat3 G = Mat3::Zero();
+  const double hd[2] = {material_rate ? v_[b.offset + p.dofs[96]] : 0.0, material_rate ? v_[b.offset + p.dofs[97]] : 0.0};
+  for (int A = 0; A < 32; ++A) {
+    const int i = b.offset + p.dofs[3 * A];
+    const Vec3 fA(field[i], field[i + 1], field[i + 2]), eA(q_[i], q_[i + 1], q_[i + 2]);
+    r += p.shape.S[A] * fA + (hd[0] * p.shape.S_h[0][A] + hd[1] * p.shape.S_h[1][A]) * eA;
+    G += fA * p.shape.D.row(A) + eA * (hd[0] * p.shape.D_h[0].row(A) + hd[1] * p.shape.D_h[1].row(A));
+  }
+  if (value) *value = r;
+  if (gradient) *gradient = G;
+}
+
 Energies Model::CalcEnergies() const {
   Energies en;
   for (const auto& bp : bodies_) {

@@ -30,6 +30,9 @@ struct BoxMeshSpec {
   int across_x = 1;     ///< nx
   int across_y = 1;     ///< ny
   double h0 = 0.0;      ///< material coordinate of the head face
+  /// Optional explicit material coordinates of the node layers (strictly increasing, first =
+  /// h0, last = h0 + length, elements + 1 entries); empty: uniform layers.
+  std::vector<double> layer_h;
   Placement placement;
   /// Throws ale::InvalidArgument naming the bad field.
   void Validate() const;

@@ -129,6 +129,12 @@ class Model : public DaeSystem {
   Mat3 Gradient(int body, const Vec3& X) const;
   /// Velocity of material point (x, y, h), including the material-coordinate rates.
   Vec3 Velocity(int body, const Vec3& X) const;
+  /// Interpolates a global field laid out like q (its nodal entries) at material point X with the
+  /// current shape functions: value Σ S_A f_A and gradient Σ f_A ⊗ ∂S_A/∂(x,y,h). With
+  /// `material_rate` the field is taken as the nodal velocities and the material-coordinate
+  /// terms Σ_j ḣ_j (S,hj e, D,hj e) are added (the material velocity and its gradient).
+  void Interpolate(int body, const Vec3& X, const Eigen::VectorXd& field, bool material_rate, Vec3* value,
+                   Mat3* gradient) const;
 
   Energies CalcEnergies() const;
   /// Power dissipated by damping at the current state [W]: α q̇ᵀ M q̇ (mass-proportional) plus

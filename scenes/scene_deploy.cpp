@@ -1,0 +1,336 @@
+// Scenes of issue 4: an axially moving beam leaving (deploy) or entering (retract) a rigid hub
+// fixed in space — seed example 4.3 — with boundary elements split and merged as the length
+// outside the hub changes.
+//
+// Layout: the material coordinate h runs from the tip (the head face, h = 0) to the hub; the
+// last node layer is the hub exit, held at x = 0 (positions and in-face slopes fixed, the axial
+// slopes free as at a clamp) while its material coordinate is prescribed,
+// h_hub(t) = L0 ± v t, so material flows through it. Every other layer is a material layer
+// (fixed h). The beam leaves the hub along +X; its thin side is Z; transverse motion along Z.
+//
+// Boundary elements (seed §3, Fig. 2; notes §8): when the element at the hub grows past L_max it
+// is split at h_prev + `nominal`, leaving an interior element of the nominal length and a short
+// boundary element; when it shrinks below L_min, the layer between it and its neighbour is
+// removed (the two merge). The model is rebuilt with the new layers; surviving nodes keep their
+// coordinates, velocities and the integrator's acceleration-like history, new nodes take them
+// from the current interpolation at their material coordinate.
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "ale/generalized_alpha.hpp"
+#include "ale/loads.hpp"
+#include "ale/static_solver.hpp"
+#include "scene_common.hpp"
+
+namespace ale::scenes {
+namespace {
+
+struct DeployConfig {
+  double W = 0.00952;  // local x = global Z (thin side)
+  double H = 0.154;    // local y = global Y
+  Material mat{6.8335e10, 0.3, 2738.6};
+  ElementOptions element;
+  double L0 = 1.8;      // outside the hub at t = 0
+  double speed = 0.1;   // > 0 deploy, < 0 retract [m/s]
+  double L_max = 0.9, L_min = 0.3, nominal = 0.6;
+};
+
+class MovingBeam {
+ public:
+  MovingBeam(const DeployConfig& c, std::vector<double> layers) : c_(c) { Build(std::move(layers)); }
+
+  Model& model() { return *model_; }
+  const std::vector<double>& layers() const { return layers_; }
+  int hub_layer() const { return static_cast<int>(layers_.size()) - 1; }
+  double HubH(double t) const { return c_.L0 + c_.speed * t; }
+
+  /// Builds a fresh model with these layers (reference configuration, at rest).
+  void Build(std::vector<double> layers) {
+    layers_ = std::move(layers);
+    model_ = std::make_unique<Model>();
+    BoxMeshSpec ms;
+    ms.width = c_.W;
+    ms.height = c_.H;
+    ms.elements = static_cast<int>(layers_.size()) - 1;
+    ms.h0 = 0.0;
+    ms.length = layers_.back();
+    ms.layer_h = layers_;
+    ms.placement.origin = Vec3(layers_.back(), 0, 0);  // tip at x = L, hub at x = 0
+    ms.placement.R.col(0) = Vec3::UnitZ();
+    ms.placement.R.col(1) = Vec3::UnitY();
+    ms.placement.R.col(2) = -Vec3::UnitX();  // h grows toward the hub
+    BodyOptions bo;
+    bo.material = c_.mat;
+    bo.element = c_.element;
+    model_->AddBody(ms, bo);
+    const BoxMesh& mesh = model_->mesh(0);
+    for (int n : mesh.LayerNodes(hub_layer()))
+      for (int k = 0; k < 9; ++k) model_->SetKind(mesh.node_coordinate(n, k), CoordinateKind::kFixed);
+    const double L0 = c_.L0, v = c_.speed;
+    model_->Prescribe(mesh.layer_coordinate(hub_layer()), [L0, v](double t, double* q, double* qd, double* qdd) {
+      *q = L0 + v * t;
+      *qd = v;
+      *qdd = 0.0;
+    });
+  }
+
+  double BoundaryLength() const { return layers_[hub_layer()] - layers_[hub_layer() - 1]; }
+
+  /// Rebuilds the model with `new_layers` (the hub layer's h is the current one) and transfers the
+  /// state and the integrator history; returns the new integrator.
+  std::unique_ptr<GeneralizedAlpha> Remesh(std::vector<double> new_layers, double t, const GeneralizedAlpha& ga,
+                                           const GeneralizedAlphaOptions& go) {
+    Model& old = *model_;
+    Eigen::VectorXd qdd_old = old.a(), apseudo_old = Eigen::VectorXd::Zero(old.num_coordinates());
+    old.ScatterUnknowns(ga.pseudo_accelerations(), &apseudo_old);
+    const Eigen::VectorXd q_old = old.q(), v_old = old.v();
+    auto keep = std::move(model_);
+    const std::vector<double> old_layers = layers_;
+    Build(std::move(new_layers));
+    Model& m = *model_;
+    const BoxMesh& mesh = m.mesh(0);
+    const BoxMesh& om = keep->mesh(0);
+    Eigen::VectorXd q = m.q(), v = m.v(), qdd = m.a(), ap = Eigen::VectorXd::Zero(m.num_coordinates());
+    for (int l = 0; l < mesh.num_layers(); ++l) {
+      const double h = l == hub_layer() ? q_old[om.layer_coordinate(om.num_layers() - 1)] : layers_[l];
+      int lo = -1;
+      for (int k = 0; k + 1 < om.num_layers(); ++k)  // material layers (the hub's h has moved on)
+        if (std::abs(old_layers[k] - layers_[l]) < 1e-12) lo = k;
+      if (l == hub_layer()) lo = om.num_layers() - 1;
+      q[mesh.layer_coordinate(l)] = h;
+      v[mesh.layer_coordinate(l)] = l == hub_layer() ? c_.speed : 0.0;
+      for (int iy = 0; iy <= mesh.ny(); ++iy)
+        for (int ix = 0; ix <= mesh.nx(); ++ix) {
+          const int n = mesh.node(ix, iy, l);
+          if (lo >= 0) {  // surviving node: copy
+            const int o = om.node(ix, iy, lo);
+            for (int k = 0; k < 12; ++k) {
+              q[mesh.node_coordinate(n, k)] = q_old[om.node_coordinate(o, k)];
+              v[mesh.node_coordinate(n, k)] = v_old[om.node_coordinate(o, k)];
+              qdd[mesh.node_coordinate(n, k)] = qdd_old[om.node_coordinate(o, k)];
+              ap[mesh.node_coordinate(n, k)] = apseudo_old[om.node_coordinate(o, k)];
+            }
+            continue;
+          }
+          // new node: from the current interpolation at its material point
+          const Vec3 X(ix * mesh.element_a(), iy * mesh.element_b(), h);
+          Vec3 val;
+          Mat3 grad;
+          const auto put = [&](Eigen::VectorXd* dst) {
+            dst->segment<3>(mesh.node_coordinate(n, 0)) = val;
+            for (int c = 0; c < 3; ++c) dst->segment<3>(mesh.node_coordinate(n, 3 + 3 * c)) = grad.col(c);
+          };
+          keep->Interpolate(0, X, q_old, false, &val, &grad);
+          put(&q);
+          keep->Interpolate(0, X, v_old, true, &val, &grad);
+          put(&v);
+          keep->Interpolate(0, X, qdd_old, false, &val, &grad);
+          put(&qdd);
+          keep->Interpolate(0, X, apseudo_old, false, &val, &grad);
+          put(&ap);
+        }
+    }
+    m.upd_q() = q;
+    m.upd_v() = v;
+    m.upd_a() = qdd;
+    m.Finalize();
+    auto next = std::make_unique<GeneralizedAlpha>(m, go);
+    next->Reset(t, m.GatherUnknowns(qdd), m.GatherUnknowns(ap), Eigen::VectorXd::Zero(m.num_multipliers()));
+    return next;
+  }
+
+ private:
+  DeployConfig c_;
+  std::vector<double> layers_;
+  std::unique_ptr<Model> model_;
+};
+
+class MovingBeamScene : public Scene {
+ public:
+  explicit MovingBeamScene(bool deploy) : deploy_(deploy) {}
+  std::string name() const override { return deploy_ ? "deploy" : "retract"; }
+  std::string summary() const override {
+    return deploy_ ? "seed example 4.3 case 1: beam deploying from a rigid hub at 0.1 m/s, boundary elements split at L_max"
+                   : "seed example 4.3 case 2: beam retracting into a rigid hub at 0.1 m/s, boundary elements merged at L_min";
+  }
+  std::vector<ParamSpec> params() const override {
+    std::vector<ParamSpec> p = {
+        RealParam("speed", "0.1", "m/s", deploy_ ? "deployment speed" : "retraction speed", 0, 100, true),
+        RealParam("L_total", "3.657", "m", "total length of the beam (hub side included)", 0, 1e3, true),
+        RealParam("L_start", deploy_ ? "1.8" : "3", "m", "length outside the hub at t = 0", 0, 1e3, true),
+        RealParam("L_max", "0.9", "m", "a boundary element longer than this is split", 0, 1e3, true),
+        RealParam("L_min", "0.3", "m", "a boundary element shorter than this is merged with its neighbour", 0, 1e3, true),
+        RealParam("nominal", "0.6", "m", "length of the interior element a split leaves behind", 0, 1e3, true),
+        RealParam("delta0", deploy_ ? "0.005" : "0.01", "m", "initial static tip deflection along -Z", -1, 1),
+        RealParam("width", "0.154", "m", "section side along Y", 0, 10, true),
+        RealParam("thickness", "0.00952", "m", "section side along Z (the bending direction)", 0, 10, true),
+        RealParam("E", "6.8335e10", "Pa", "Young's modulus", 0, 1e15, true),
+        RealParam("nu", "0.3", "-", "Poisson's ratio", -0.999999, 0.499999),
+        RealParam("rho", "2738.6", "kg/m^3", "density", 0, 1e6, true),
+        ElementsParam(deploy_ ? 3 : 5, 1, 1000),
+        DtParam("2e-3"),
+        RealParam("t_end", "0", "s", "end time; 0: until the whole beam is out (deploy) or L_max is left outside (retract)", 0, 1e6),
+        RhoInfParam("0.9"),
+        OutputEveryParam(5),
+        QuadratureParam(),
+        ElasticPathParam(),
+        LinearSolverParam(),
+        ReuseTangentParam(),
+    };
+    return p;
+  }
+
+  void Run(const ParamSet& p, Recorder& rec) override {
+    DeployConfig c;
+    c.W = p.real("thickness");
+    c.H = p.real("width");
+    c.mat = Material{p.real("E"), p.real("nu"), p.real("rho")};
+    c.element = ElementOptionsFrom(p);
+    c.L0 = p.real("L_start");
+    c.speed = deploy_ ? p.real("speed") : -p.real("speed");
+    c.L_max = p.real("L_max");
+    c.L_min = p.real("L_min");
+    c.nominal = p.real("nominal");
+    const double L_total = p.real("L_total");
+    if (c.L0 > L_total) throw ParameterError("parameter 'L_start' = " + std::to_string(c.L0) + " exceeds L_total");
+    if (c.L_min >= c.nominal || c.nominal >= c.L_max || c.L_max - c.nominal < c.L_min) {
+      throw ParameterError("parameters 'L_min', 'nominal', 'L_max' = " + std::to_string(c.L_min) + ", " +
+                           std::to_string(c.nominal) + ", " + std::to_string(c.L_max) +
+                           " must satisfy L_min < nominal < L_max and L_max - nominal >= L_min (else a split is "
+                           "undone by a merge at once)");
+    }
+    const int n0 = p.integer("elements");
+    std::vector<double> layers(n0 + 1);
+    for (int l = 0; l <= n0; ++l) layers[l] = c.L0 * l / n0;
+    MovingBeam beam(c, layers);
+    // Static pre-load: a tip force along -Z, first from beam theory (P = 3 E I δ0 / L³), then
+    // rescaled once by the ratio of the wanted to the obtained deflection (the response is linear
+    // at these amplitudes), so the dynamics starts from the static shape with tip deflection δ0.
+    const double I = c.H * c.W * c.W * c.W / 12.0;
+    const double delta0 = p.real("delta0");
+    const double P_theory = 3.0 * c.mat.E * I * delta0 / (c.L0 * c.L0 * c.L0);
+    double P = P_theory;
+    for (int pass = 0; pass < 2 && delta0 != 0.0; ++pass) {
+      MovingBeam pre(c, layers);
+      Model& pm = pre.model();
+      pm.AddLoad(std::make_unique<PointForce>(pm, 0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0), Vec3(0, 0, -P)));
+      pm.Finalize();
+      StaticOptions so;
+      so.load_steps = 1;
+      so.newton = NewtonOptionsFrom(p);
+      const StaticResult sr = SolveStatic(pm, so);
+      if (!sr.converged) throw std::runtime_error("static pre-load failed: " + sr.message);
+      rec.AddNewtonIterations(sr.newton_iterations);
+      const double got = -pm.Position(0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0)).z();
+      beam.model().upd_q() = pm.q();
+      if (pass == 0) P *= delta0 / got;
+    }
+    rec.SetResult("preload_force_beam_theory", P_theory);
+    // Material layers move with the material along the beam: velocity speed · (−r,h/|r,h|).
+    {
+      Model& m = beam.model();
+      const BoxMesh& mesh = m.mesh(0);
+      for (int l = 0; l < beam.hub_layer(); ++l)
+        for (int n : mesh.LayerNodes(l)) {
+          const Vec3 rh = m.q().segment<3>(mesh.node_coordinate(n, 9));
+          m.upd_v().segment<3>(mesh.node_coordinate(n, 0)) = -c.speed * rh.normalized();
+        }
+      m.Finalize();
+    }
+    GeneralizedAlphaOptions go;
+    go.rho_inf = p.real("rho_inf");
+    go.newton = NewtonOptionsFrom(p);
+    auto ga = std::make_unique<GeneralizedAlpha>(beam.model(), go);
+    ga->Initialize(0.0);
+    const double dt = p.real("dt");
+    double t_end = p.real("t_end");
+    if (t_end == 0.0) t_end = deploy_ ? (L_total - c.L0) / c.speed : (c.L0 - c.L_max) / (-c.speed);
+    const double tip_z0 = beam.model().Position(0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0)).z();
+    rec.SetResult("static_tip_deflection", tip_z0);
+    rec.SetResult("preload_force", P);  // P / P_beam_theory = the model's static stiffness ratio
+    std::vector<std::string> cols{"t"};
+    for (const auto& s : BeamSensors::TipNames()) cols.push_back(s);
+    for (const auto& s : EnergyNames()) cols.push_back(s);
+    cols.insert(cols.end(), {"tip_transverse", "length", "n_elements", "mass"});
+    rec.SetColumns(cols);
+    BeamSensors bs;
+    bs.width = c.W;
+    bs.height = c.H;
+    bs.axis0 = -Vec3::UnitX();  // r,h points toward the hub
+    bs.d1_0 = Vec3::UnitZ();
+    const auto row = [&](double t) {
+      Model& m = beam.model();
+      std::vector<double> r{t};
+      for (double x : bs.Tip(m, 0.0)) r.push_back(x);
+      for (double x : EnergyValues(m)) r.push_back(x);
+      r.push_back(r[3]);  // tip_transverse = tip_z
+      r.push_back(m.q()[m.mesh(0).layer_coordinate(beam.hub_layer())]);
+      r.push_back(m.mesh(0).num_elements());
+      r.push_back(m.BodyMass(0));
+      rec.Row(r);
+    };
+    row(0.0);
+    const long nsteps = std::max(1L, std::lround(t_end / dt));
+    const int every = p.integer("output_every");
+    for (long k = 1; k <= nsteps; ++k) {
+      if (rec.StopRequested()) return;
+      const double t_target = t_end * static_cast<double>(k) / nsteps;
+      const StepReport sr = ga->Step(t_target - ga->time());
+      rec.AddSteps(sr.substeps);
+      rec.AddNewtonIterations(sr.newton_iterations);
+      if (!sr.ok) {
+        row(ga->time());
+        throw std::runtime_error(sr.message);
+      }
+      // Boundary element events.
+      std::vector<double> L = beam.layers();
+      L.back() = beam.HubH(ga->time());
+      const double cb = L.back() - L[L.size() - 2];
+      std::string kind;
+      if (cb > c.L_max) {
+        L.insert(L.end() - 1, L[L.size() - 2] + c.nominal);
+        kind = "insert";
+      } else if (cb < c.L_min && L.size() > 2) {
+        L.erase(L.end() - 2);
+        kind = "remove";
+      }
+      if (!kind.empty()) {
+        const double e_before = EnergyValues(beam.model())[3];
+        const Vec3 tip_before = beam.model().Position(0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0));
+        ga = beam.Remesh(L, ga->time(), *ga, go);
+        const double e_after = EnergyValues(beam.model())[3];
+        const Vec3 tip_after = beam.model().Position(0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0));
+        Event e;
+        e.t = ga->time();
+        e.kind = kind;
+        e.n_elements = beam.model().mesh(0).num_elements();
+        std::ostringstream os;
+        os.precision(6);
+        os << "boundary element " << cb << " m; energy jump " << (e_after - e_before) << " J; tip moved "
+           << (tip_after - tip_before).norm() << " m";
+        e.detail = os.str();
+        rec.AddEvent(e);
+        rec.SetResult("max_energy_jump", std::max(std::abs(e_after - e_before), last_jump_));
+        last_jump_ = std::max(std::abs(e_after - e_before), last_jump_);
+      }
+      if (k % every == 0 || k == nsteps || !kind.empty()) row(ga->time());
+      rec.Progress(ga->time() / t_end, "t = " + std::to_string(ga->time()));
+    }
+  }
+
+ private:
+  bool deploy_;
+  double last_jump_ = 0.0;
+};
+
+}  // namespace
+
+std::vector<std::unique_ptr<Scene>> MakeMovingBeamScenes() {
+  std::vector<std::unique_ptr<Scene>> v;
+  v.push_back(std::make_unique<MovingBeamScene>(true));
+  v.push_back(std::make_unique<MovingBeamScene>(false));
+  return v;
+}
+
+}  // namespace ale::scenes
