@@ -38,3 +38,15 @@ for n in (1, 2, 4, 8):
     print(f"| {n} | {p['status']} | {p['wall_time_s']:.2f} | {p['steps']} | {p['newton_iterations']} | "
           f"{r.get('energy_drift_max', float('nan')):.3g} | {r.get('kinetic_energy_max', float('nan')):.3g} | "
           f"{fin.get('tip_z', float('nan')):.5f} |")
+
+print("\n## Axially moving beam (seed example 4.3)\n")
+print("| run | status | wall time [s] | steps | final length [m] | elements | events (t: kind -> elements) | tip_transverse(t_end) [m] |")
+print("|---|---|---|---|---|---|---|---|")
+for name in ("deploy", "retract"):
+    d = load(name)
+    if not d:
+        continue
+    fin = d.get("final", {})
+    ev = ", ".join(f"{e['t']:.2f}: {e['kind']} -> {e['n_elements']}" for e in d.get("events", []))
+    print(f"| {name} | {d['status']} | {d['wall_time_s']:.1f} | {d['steps']} | {fin.get('length', float('nan')):.3f} | "
+          f"{int(fin.get('n_elements', 0))} | {ev} | {fin.get('tip_transverse', float('nan')):.5f} |")

@@ -2,6 +2,7 @@
 # Main job: installs what is missing, builds, and runs the flagship scenes of the paper:
 #   helix    (seed example 4.1, 100 elements, 1000 load steps) -> results/helix/
 #   pendulum (seed example 4.2, 1, 2, 4, 8 elements)           -> results/pendulum_<n>/
+#   deploy, retract (seed example 4.3, boundary elements)       -> results/deploy/, results/retract/
 # then writes results/report.md comparing them with the paper.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -16,6 +17,10 @@ for n in 1 2 4 8; do
   echo "== pendulum (seed 4.2): $n element(s)"
   "$BIN" run pendulum --set elements=$n --set output_every=10 --out "$OUT/pendulum_$n"
 done
+echo "== deploy (seed 4.3 case 1): 1.8 m -> 3.657 m at 0.1 m/s"
+"$BIN" run deploy --out "$OUT/deploy"
+echo "== retract (seed 4.3 case 2): 3 m -> 0.9 m at 0.1 m/s"
+"$BIN" run retract --out "$OUT/retract"
 python3 "$ROOT/scripts/report.py" "$OUT" > "$OUT/report.md"
 cat "$OUT/report.md"
 echo "results in $OUT/ (summary.json and history.csv per run, report.md)"
