@@ -18,7 +18,11 @@
 #include <memory>
 #include <sstream>
 
+#include <Eigen/Dense>
+
 #include "ale/generalized_alpha.hpp"
+#include "ale/quadrature.hpp"
+#include "ale/shape_functions.hpp"
 #include "ale/loads.hpp"
 #include "ale/static_solver.hpp"
 #include "scene_common.hpp"
@@ -135,12 +139,51 @@ class MovingBeam {
     m.upd_v() = v;
     m.upd_a() = qdd;
     m.Finalize();
+    if (mesh.num_layers() < om.num_layers()) RelaxMerge(t);
     auto next = std::make_unique<GeneralizedAlpha>(m, go);
     next->Reset(t, m.GatherUnknowns(qdd), m.GatherUnknowns(ap), Eigen::VectorXd::Zero(m.num_multipliers()));
     return next;
   }
 
  private:
+  // Merge: the surviving nodes describe the old two-element field only approximately, and the
+  // stiff axial direction turns the ~1e-5 m mismatch into a strain-energy spike. Relax it: one
+  // or two Newton steps of statics on the free coordinates of the layer before the hub and the
+  // hub's axial slopes only (every other coordinate held), which removes the local, spurious
+  // strain and leaves the global shape and all velocities as they were.
+  void RelaxMerge(double t) {
+    Model& m = *model_;
+    const BoxMesh& mesh = m.mesh(0);
+    std::vector<char> local(m.num_coordinates(), 0);
+    for (int n : mesh.LayerNodes(hub_layer() - 1))
+      for (int k = 0; k < 12; ++k) local[mesh.node_coordinate(n, k)] = 1;
+    for (int n : mesh.LayerNodes(hub_layer()))
+      for (int k = 9; k < 12; ++k) local[mesh.node_coordinate(n, k)] = 1;
+    const auto& u2g = m.unknown_to_global();
+    std::vector<int> sel;
+    for (int i = 0; i < static_cast<int>(u2g.size()); ++i)
+      if (local[u2g[i]]) sel.push_back(i);
+    Eigen::VectorXd q, v, a;
+    m.GetState(&q, &v, &a);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(q.size()), lam = Eigen::VectorXd::Zero(m.num_multipliers());
+    for (int it = 0; it < 2; ++it) {
+      Eigen::VectorXd r, phi;
+      SparseMatrix A;
+      m.Evaluate(t, q, zero, zero, lam, 0.0, 0.0, 1.0, &r, &phi, &A, nullptr);
+      const int ns = static_cast<int>(sel.size());
+      Eigen::MatrixXd K(ns, ns);
+      Eigen::VectorXd b(ns);
+      for (int i = 0; i < ns; ++i) {
+        b[i] = -r[sel[i]];
+        for (int j = 0; j < ns; ++j) K(i, j) = A.coeff(sel[i], sel[j]);
+      }
+      const Eigen::VectorXd d = K.lu().solve(b);
+      if (!d.allFinite()) break;
+      for (int i = 0; i < ns; ++i) q[sel[i]] += d[i];
+    }
+    m.SetState(t, q, v, a);
+  }
+
   DeployConfig c_;
   std::vector<double> layers_;
   std::unique_ptr<Model> model_;

@@ -456,13 +456,13 @@ TEST_F(SceneBeams, RetractMergesBoundaryElement) {
   EXPECT_EQ(ev[0]["kind"], "remove");
   EXPECT_EQ(ev[0]["n_elements"], 4);
   EXPECT_NEAR(ev[0]["t"].get<double>(), 3.0, 2.5e-3);
-  // The merge drops a node layer, and the merged element's cubic field differs from the two old
-  // ones by ~1e-5 m, which the stiff axial direction (EA = 1e8 N) turns into a strain-energy
-  // spike: measured 0.029 J on a total of 0.06 J, ringing down within ~10 ms. Bounded here; a
-  // projection of the old field onto the merged element would be the remedy (not done).
+  // The merge drops a node layer; the merged element's cubic field differs from the two old ones
+  // by ~1e-5 m, which the stiff axial direction (EA = 1e8 N) would turn into a strain-energy
+  // spike (0.029 J of a total 0.06 J without the fix). The scene relaxes the coordinates next to
+  // the merge statically: measured jump 4.4e-4 J (0.7 % of the total energy), bound 2e-3 J.
   const double jump = r.summary["results"]["max_energy_jump"].get<double>();
-  std::printf("retract: merge energy jump %.4f J, mass err %.1e\n", jump, mass_err);
-  EXPECT_LT(jump, 0.05);
+  std::printf("retract: merge energy jump %.3e J, mass err %.1e\n", jump, mass_err);
+  EXPECT_LT(jump, 2e-3);
   size_t ie = 0;
   for (size_t i = 1; i < t.size(); ++i)
     if (n[i] != n[i - 1]) ie = i;
