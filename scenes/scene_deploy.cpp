@@ -334,7 +334,7 @@ class MovingBeamScene : public Scene {
       if (cb > c.L_max) {
         L.insert(L.end() - 1, L[L.size() - 2] + c.nominal);
         kind = "insert";
-      } else if (cb < c.L_min && L.size() > 2) {
+      } else if (cb < c.L_min && L.size() > 3) {  // keep at least two elements
         L.erase(L.end() - 2);
         kind = "remove";
       }
