@@ -367,12 +367,111 @@ class MovingBeamScene : public Scene {
   double last_jump_ = 0.0;
 };
 
+// A strip pulled out of a frictionless guide by an axial tip force, the guide layer's material
+// coordinate free (computed from the dynamics). Analytic result, the momentum balance of the
+// material outside the guide (its inflow already moves at the strip's speed u):
+// ρ A L u̇ = F, L̇ = u; the scene integrates it alongside with RK4 as sensors `length_ref`,
+// `speed_ref`.
+class SlideScene : public Scene {
+ public:
+  std::string name() const override { return "slide"; }
+  std::string summary() const override {
+    return "strip pulled out of a frictionless guide by a tip force; the exit material coordinate is free";
+  }
+  std::vector<ParamSpec> params() const override {
+    return {RealParam("force", "10", "N", "axial pull at the tip centroid", 0, 1e9, true),
+            RealParam("L_start", "1.8", "m", "length outside the guide at t = 0", 0, 1e3, true),
+            RealParam("width", "0.154", "m", "section side along Y", 0, 10, true),
+            RealParam("thickness", "0.00952", "m", "section side along Z", 0, 10, true),
+            RealParam("E", "6.8335e10", "Pa", "Young's modulus", 0, 1e15, true),
+            RealParam("nu", "0.3", "-", "Poisson's ratio", -0.999999, 0.499999),
+            RealParam("rho", "2738.6", "kg/m^3", "density", 0, 1e6, true),
+            ElementsParam(3, 1, 1000),
+            DtParam("1e-3"),
+            TEndParam("1"),
+            RhoInfParam("0.8"),
+            OutputEveryParam(10),
+            QuadratureParam(),
+            ElasticPathParam(),
+            LinearSolverParam(),
+            ReuseTangentParam()};
+  }
+  void Run(const ParamSet& p, Recorder& rec) override {
+    const double W = p.real("thickness"), H = p.real("width"), L0 = p.real("L_start"), F = p.real("force");
+    const Material mat{p.real("E"), p.real("nu"), p.real("rho")};
+    Model m;
+    BoxMeshSpec ms;
+    ms.width = W;
+    ms.height = H;
+    ms.length = L0;
+    ms.elements = p.integer("elements");
+    ms.placement.origin = Vec3(L0, 0, 0);
+    ms.placement.R.col(0) = Vec3::UnitZ();
+    ms.placement.R.col(1) = Vec3::UnitY();
+    ms.placement.R.col(2) = -Vec3::UnitX();  // h from the tip (0) to the guide
+    BodyOptions bo;
+    bo.material = mat;
+    bo.element = ElementOptionsFrom(p);
+    m.AddBody(ms, bo);
+    const BoxMesh& mesh = m.mesh(0);
+    const int guide = mesh.num_layers() - 1;
+    for (int n : mesh.LayerNodes(guide))
+      for (int k = 0; k < 12; ++k) m.SetKind(mesh.node_coordinate(n, k), CoordinateKind::kFixed);
+    m.SetKind(mesh.layer_coordinate(guide), CoordinateKind::kFree);
+    m.AddLoad(std::make_unique<PointForce>(m, 0, Vec3(0.5 * W, 0.5 * H, 0.0), Vec3(F, 0, 0)));
+    m.Finalize();
+    GeneralizedAlphaOptions go;
+    go.rho_inf = p.real("rho_inf");
+    go.newton = NewtonOptionsFrom(p);
+    GeneralizedAlpha ga(m, go);
+    ga.Initialize(0.0);
+    rec.SetColumns({"t", "tip_x", "tip_y", "tip_z", "length", "speed", "length_ref", "speed_ref", "E_kin", "E_strain",
+                    "mass"});
+    double L = L0, u = 0.0, worst = 0.0;
+    const double k = F / (mat.rho * W * H);
+    const auto row = [&](double t) {
+      const Vec3 tip = m.Position(0, Vec3(0.5 * W, 0.5 * H, 0.0));
+      const Energies e = m.CalcEnergies();
+      const double Lm = m.q()[mesh.layer_coordinate(guide)], um = m.v()[mesh.layer_coordinate(guide)];
+      worst = std::max(worst, std::abs(Lm - L) / L);
+      rec.Row({t, tip.x(), tip.y(), tip.z(), Lm, um, L, u, e.kinetic, e.strain, m.BodyMass(0)});
+    };
+    row(0.0);
+    const double dt = p.real("dt"), t_end = p.real("t_end");
+    const long nsteps = std::max(1L, std::lround(t_end / dt));
+    const int every = p.integer("output_every");
+    for (long s = 1; s <= nsteps; ++s) {
+      if (rec.StopRequested()) return;
+      const double h = t_end / nsteps;
+      const StepReport sr = ga.Step(h);
+      rec.AddSteps(sr.substeps);
+      rec.AddNewtonIterations(sr.newton_iterations);
+      if (!sr.ok) throw std::runtime_error(sr.message);
+      for (int j = 0; j < 10; ++j) {  // RK4 of the momentum balance at h/10
+        const double hh = h / 10;
+        const auto f = [k](double LL, double uu, double* dL, double* du) { *dL = uu, *du = k / LL; };
+        double a1, b1, a2, b2, a3, b3, a4, b4;
+        f(L, u, &a1, &b1);
+        f(L + 0.5 * hh * a1, u + 0.5 * hh * b1, &a2, &b2);
+        f(L + 0.5 * hh * a2, u + 0.5 * hh * b2, &a3, &b3);
+        f(L + hh * a3, u + hh * b3, &a4, &b4);
+        L += hh / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+        u += hh / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+      }
+      if (s % every == 0 || s == nsteps) row(ga.time());
+      rec.Progress(ga.time() / t_end, "t = " + std::to_string(ga.time()));
+    }
+    rec.SetResult("max_length_error_vs_momentum_balance", worst);
+  }
+};
+
 }  // namespace
 
 std::vector<std::unique_ptr<Scene>> MakeMovingBeamScenes() {
   std::vector<std::unique_ptr<Scene>> v;
   v.push_back(std::make_unique<MovingBeamScene>(true));
   v.push_back(std::make_unique<MovingBeamScene>(false));
+  v.push_back(std::make_unique<SlideScene>());
   return v;
 }
 

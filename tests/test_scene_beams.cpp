@@ -390,6 +390,24 @@ TEST_F(HelixStress, ReachesFullLoad) {
 namespace {
 constexpr double kDepA = 0.154 * 0.00952, kDepRho = 2738.6, kDepE = 6.8335e10;
 constexpr double kDepI = 0.154 * 0.00952 * 0.00952 * 0.00952 / 12.0;
+
+// Worst relative deviation of the tip's oscillation periods (from zero crossings before t_max)
+// from 2π/ω, ω = 1.8751² √(EI/(ρ A L⁴)) √κ at the length L(t) = L0 + v t at mid-period.
+double WorstPeriodError(const std::vector<double>& t, const std::vector<double>& z, double t_max, double L0, double v,
+                        double kappa, size_t* periods) {
+  std::vector<double> crossings;
+  for (size_t i = 1; i < t.size() && t[i] < t_max; ++i)
+    if ((z[i - 1] < 0) != (z[i] < 0)) crossings.push_back(t[i - 1] + (t[i] - t[i - 1]) * z[i - 1] / (z[i - 1] - z[i]));
+  double worst = 0;
+  *periods = crossings.size() < 3 ? 0 : crossings.size() - 2;
+  for (size_t k = 2; k < crossings.size(); ++k) {
+    const double T = crossings[k] - crossings[k - 2], tm = 0.5 * (crossings[k] + crossings[k - 2]);
+    const double Lm = L0 + v * tm;
+    const double w = 1.8751 * 1.8751 * std::sqrt(kDepE * kDepI / (kDepRho * kDepA * Lm * Lm * Lm * Lm)) * std::sqrt(kappa);
+    worst = std::max(worst, std::abs(T * w / (2 * M_PI) - 1));
+  }
+  return worst;
+}
 }  // namespace
 
 TEST_F(SceneBeams, DeployOscillatesAtCantileverFrequencyAndSplitsSmoothly) {
@@ -427,19 +445,11 @@ TEST_F(SceneBeams, DeployOscillatesAtCantileverFrequencyAndSplitsSmoothly) {
   // mode shape (≈ 0.5 %). Measured: 2.7 % worst (the first periods).
   const double kappa = r.summary["results"]["preload_force"].get<double>() /
                        r.summary["results"]["preload_force_beam_theory"].get<double>();
-  std::vector<double> crossings;
-  for (size_t i = 1; i < t.size() && t[i] < 2.9; ++i)
-    if ((z[i - 1] < 0) != (z[i] < 0)) crossings.push_back(t[i - 1] + (t[i] - t[i - 1]) * z[i - 1] / (z[i - 1] - z[i]));
-  ASSERT_GE(crossings.size(), 6u);
-  double worst = 0;
-  for (size_t k = 2; k < crossings.size(); ++k) {
-    const double T = crossings[k] - crossings[k - 2], tm = 0.5 * (crossings[k] + crossings[k - 2]);
-    const double Lm = 1.8 + 0.1 * tm;
-    const double w = 1.8751 * 1.8751 * std::sqrt(kDepE * kDepI / (kDepRho * kDepA * Lm * Lm * Lm * Lm)) * std::sqrt(kappa);
-    worst = std::max(worst, std::abs(T * w / (2 * M_PI) - 1));
-  }
-  std::printf("deploy: stiffness ratio %.4f, %zu half periods, worst period error vs cantilever %.3e, mass err %.1e\n",
-              kappa, crossings.size() - 1, worst, mass_err);
+  size_t periods = 0;
+  const double worst = WorstPeriodError(t, z, 2.9, 1.8, 0.1, kappa, &periods);
+  ASSERT_GE(periods, 4u);
+  std::printf("deploy: stiffness ratio %.4f, %zu periods, worst period error vs cantilever %.3e, mass err %.1e\n",
+              kappa, periods, worst, mass_err);
   EXPECT_LT(worst, 0.04);
 }
 
@@ -447,7 +457,20 @@ TEST_F(SceneBeams, RetractMergesBoundaryElement) {
   const SceneRun r = RunInProcess("retract", {{"t_end", "3.2"}, {"dt", "2e-3"}, {"output_every", "1"}}, "retract");
   ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
   const auto t = r.history.column("t"), L = r.history.column("length"), mass = r.history.column("mass"),
-             Es = r.history.column("E_strain"), n = r.history.column("n_elements");
+             Es = r.history.column("E_strain"), n = r.history.column("n_elements"),
+             z = r.history.column("tip_transverse");
+  // Oscillation at the first cantilever frequency of the current length (same reference and
+  // 4 % tolerance as the deploy test; the pre-load's stiffness ratio κ for the 3 m beam).
+  {
+    const double kappa = r.summary["results"]["preload_force"].get<double>() /
+                         r.summary["results"]["preload_force_beam_theory"].get<double>();
+    size_t periods = 0;
+    const double worst = WorstPeriodError(t, z, 2.95, 3.0, -0.1, kappa, &periods);
+    std::printf("retract: stiffness ratio %.4f, %zu periods, worst period error vs cantilever %.3e\n", kappa,
+                periods, worst);
+    ASSERT_GE(periods, 1u);
+    EXPECT_LT(worst, 0.04);
+  }
   double mass_err = 0;
   for (size_t i = 0; i < t.size(); ++i) mass_err = std::max(mass_err, std::abs(mass[i] / (kDepRho * kDepA * L[i]) - 1));
   EXPECT_LT(mass_err, 1e-12);
@@ -472,4 +495,17 @@ TEST_F(SceneBeams, RetractMergesBoundaryElement) {
       EXPECT_LT(Es[i], 1.5 * Es[ie - 1]) << "the spike must ring down";
       break;
     }
+}
+
+// slide: the free exit material coordinate follows the momentum balance ρ A L u̇ = F, the
+// reference integrated by the scene itself with RK4 (independent of the ALE model).
+TEST_F(SceneBeams, SlideFollowsMomentumBalance) {
+  const SceneRun r = RunInProcess("slide", {{"t_end", "0.3"}}, "slide");
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const double err = r.summary["results"]["max_length_error_vs_momentum_balance"].get<double>();
+  const auto L = r.history.column("length"), Lr = r.history.column("length_ref");
+  std::printf("slide: max relative length error %.2e, L(t_end) %.6f m\n", err, L.back());
+  EXPECT_GT(L.back() - L.front(), 0.05);
+  EXPECT_LT(err, 1e-5);  // measured 4e-8 (elastic stretch + time discretisation)
+  EXPECT_NEAR(L.back(), Lr.back(), 1e-5 * Lr.back());
 }
