@@ -452,40 +452,20 @@ static PointEval EvalPoint(const BoxMesh& mesh, const Eigen::VectorXd& q, int of
 }
 
 Vec3 Model::Position(int body, const Vec3& X) const {
-  double zeta;
-  const int iz = FindElement(body, X[2], &zeta);
-  const Body& b = *bodies_[body];
-  const PointEval p = EvalPoint(b.mesh, q_, b.offset, X, iz);
-  Vec3 r = Vec3::Zero();
-  for (int A = 0; A < 32; ++A) r += p.shape.S[A] * Vec3(q_[b.offset + p.dofs[3 * A]], q_[b.offset + p.dofs[3 * A + 1]], q_[b.offset + p.dofs[3 * A + 2]]);
+  Vec3 r;
+  Interpolate(body, X, q_, false, &r, nullptr);
   return r;
 }
 
 Mat3 Model::Gradient(int body, const Vec3& X) const {
-  double zeta;
-  const int iz = FindElement(body, X[2], &zeta);
-  const Body& b = *bodies_[body];
-  const PointEval p = EvalPoint(b.mesh, q_, b.offset, X, iz);
-  Mat3 F = Mat3::Zero();
-  for (int A = 0; A < 32; ++A) {
-    const Vec3 eA(q_[b.offset + p.dofs[3 * A]], q_[b.offset + p.dofs[3 * A + 1]], q_[b.offset + p.dofs[3 * A + 2]]);
-    F += eA * p.shape.D.row(A);
-  }
+  Mat3 F;
+  Interpolate(body, X, q_, false, nullptr, &F);
   return F;
 }
 
 Vec3 Model::Velocity(int body, const Vec3& X) const {
-  double zeta;
-  const int iz = FindElement(body, X[2], &zeta);
-  const Body& b = *bodies_[body];
-  const PointEval p = EvalPoint(b.mesh, q_, b.offset, X, iz);
-  Vec3 rd = Vec3::Zero();
-  const double hd[2] = {v_[b.offset + p.dofs[96]], v_[b.offset + p.dofs[97]]};
-  for (int A = 0; A < 32; ++A) {
-    const int i = b.offset + p.dofs[3 * A];
-    const Vec3 eA(q_[i], q_[i + 1], q_[i + 2]), vA(v_[i], v_[i + 1], v_[i + 2]);
-    rd += p.shape.S[A] * vA + (hd[0] * p.shape.S_h[0][A] + hd[1] * p.shape.S_h[1][A]) * eA;
-  }
+  Vec3 rd;
+  Interpolate(body, X, v_, true, &rd, nullptr);
   return rd;
 }
 
