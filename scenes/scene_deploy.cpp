@@ -316,6 +316,7 @@ class MovingBeamScene : public Scene {
     row(0.0);
     const long nsteps = std::max(1L, std::lround(t_end / dt));
     const int every = p.integer("output_every");
+    double max_jump = 0.0;
     for (long k = 1; k <= nsteps; ++k) {
       if (rec.StopRequested()) return;
       const double t_target = t_end * static_cast<double>(k) / nsteps;
@@ -354,8 +355,8 @@ class MovingBeamScene : public Scene {
            << (tip_after - tip_before).norm() << " m";
         e.detail = os.str();
         rec.AddEvent(e);
-        rec.SetResult("max_energy_jump", std::max(std::abs(e_after - e_before), last_jump_));
-        last_jump_ = std::max(std::abs(e_after - e_before), last_jump_);
+        max_jump = std::max(max_jump, std::abs(e_after - e_before));
+        rec.SetResult("max_energy_jump", max_jump);
       }
       if (k % every == 0 || k == nsteps || !kind.empty()) row(ga->time());
       rec.Progress(ga->time() / t_end, "t = " + std::to_string(ga->time()));
@@ -364,7 +365,6 @@ class MovingBeamScene : public Scene {
 
  private:
   bool deploy_;
-  double last_jump_ = 0.0;
 };
 
 // A strip pulled out of a frictionless guide by an axial tip force, the guide layer's material

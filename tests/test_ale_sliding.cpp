@@ -29,7 +29,7 @@ struct Sliding {
   int hub_h = -1;
 };
 
-std::unique_ptr<Sliding> MakeSliding(int elements, double speed, double rho_inf) {
+std::unique_ptr<Sliding> MakeSliding(int elements, double speed) {
   auto s = std::make_unique<Sliding>();
   ale::BoxMeshSpec ms;
   ms.length = kL0;
@@ -57,13 +57,12 @@ std::unique_ptr<Sliding> MakeSliding(int elements, double speed, double rho_inf)
   for (int l = 1; l < mesh.num_layers(); ++l)
     for (int n : mesh.LayerNodes(l)) s->m.upd_v()[mesh.node_coordinate(n, 0)] = speed;
   s->m.Finalize();
-  (void)rho_inf;
   return s;
 }
 
 TEST(AleSliding, StraightBeamSlidingOutOfHubStaysUnstrained) {
   const double v = 0.1, dt = 0.01, t_end = 3.0;
-  auto s = MakeSliding(3, v, 0.9);
+  auto s = MakeSliding(3, v);
   Model& m = s->m;
   ale::GeneralizedAlphaOptions go;
   go.rho_inf = 0.9;
