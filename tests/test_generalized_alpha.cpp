@@ -45,6 +45,8 @@
 // ---------------------------------------------------------------------------------------------
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <complex>
@@ -603,6 +605,131 @@ TEST(GeneralizedAlphaSteps, OptionsOutOfRangeThrow) {
   ga.Initialize(0.0);
   for (double h : {0.0, -0.1, nan, inf}) EXPECT_THROW(ga.Step(h), ale::InvalidArgument) << h;
   EXPECT_EQ(ga.time(), 0.0);
+}
+
+
+/// Fails (NaN residual) for any try longer than `threshold` that reaches into (t_a, t_b); records
+/// the longest step tried after the window.
+class WindowFlakyOscillator : public Oscillator {
+ public:
+  WindowFlakyOscillator(double threshold, double ta, double tb)
+      : Oscillator(1, 0, 1, 1, 0), threshold_(threshold), ta_(ta), tb_(tb) {}
+  double longest_after_window = 0.0;
+
+ protected:
+  bool Fails(double t) override {
+    const double h = t - t_state_;
+    if (t_state_ >= tb_) longest_after_window = std::max(longest_after_window, h);
+    return h > threshold_ && t > ta_ && t_state_ < tb_;
+  }
+
+ private:
+  double threshold_, ta_, tb_;
+};
+
+TEST(GeneralizedAlphaSteps, SubStepGrowsBackAfterAFailureWindow) {
+  // Steps longer than 0.05 fail only while they reach into (0.2, 0.3). One Step(1.6): the
+  // sub-step must come back to well above 0.05 after the window (without growth it would stay
+  // at 0.05 and need (1.6 − 0.3) / 0.05 = 26 more sub-steps).
+  WindowFlakyOscillator sys(0.05, 0.2, 0.3);
+  GeneralizedAlpha ga(sys, GeneralizedAlphaOptions());
+  ga.Initialize(0.0);
+  const StepReport r = ga.Step(1.6);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_NEAR(ga.time(), 1.6, 1e-14);
+  EXPECT_DOUBLE_EQ(r.h_used, 0.05);
+  EXPECT_GE(sys.longest_after_window, 0.4 - 1e-9);
+  EXPECT_LT(r.substeps, 20);
+  std::printf("window failure: %d sub-steps, %d rejections, longest after window %.3g\n", r.substeps, r.rejections,
+              sys.longest_after_window);
+  // and the next call starts from the full step again
+  const StepReport r2 = ga.Step(0.4);
+  EXPECT_TRUE(r2.ok);
+  EXPECT_EQ(r2.substeps, 1);
+  EXPECT_EQ(r2.rejections, 0);
+}
+
+// Undamped unit oscillator x = cos t: the error-controlled run must track the exact solution
+// to a level set by the tolerance, and a tighter tolerance must take more, smaller sub-steps.
+struct ControlledRun {
+  double max_error = 0.0;
+  long substeps = 0;
+  int error_rejections = 0;
+};
+ControlledRun RunControlled(double tol, double h_out) {
+  Oscillator sys(1, 0, 1, 1, 0);
+  GeneralizedAlphaOptions go;
+  go.rho_inf = 1.0;
+  go.error_control.enabled = true;
+  go.error_control.rel_tol = tol;
+  go.error_control.abs_tol = tol;
+  GeneralizedAlpha ga(sys, go);
+  ga.Initialize(0.0);
+  ControlledRun run;
+  for (int k = 1; k <= 10; ++k) {
+    const StepReport r = ga.Step(h_out);
+    EXPECT_TRUE(r.ok) << r.message;
+    EXPECT_LE(r.max_error, 1.0);
+    run.substeps += r.substeps;
+    run.error_rejections += r.error_rejections;
+    run.max_error = std::max(run.max_error, std::abs(sys.x() - std::cos(k * h_out)));
+  }
+  return run;
+}
+
+TEST(GeneralizedAlphaSteps, LocalErrorControlFollowsTheTolerance) {
+  const ControlledRun loose = RunControlled(1e-5, 1.0), tight = RunControlled(1e-8, 1.0);
+  std::printf("error control: tol 1e-5: %ld sub-steps, error %.3e; tol 1e-8: %ld sub-steps, error %.3e\n",
+              loose.substeps, loose.max_error, tight.substeps, tight.max_error);
+  // Phase error of the trapezoidal-type update: ω²h²/12 per unit time; with ε ≈ h³/12 ≤ tol,
+  // h ≈ (12 tol)^(1/3): 0.049 (tol 1e-5) gives ~2e-3 after t = 10, 0.0049 (1e-8) ~2e-5.
+  EXPECT_LT(loose.max_error, 1e-2);
+  EXPECT_LT(tight.max_error, 1e-4);
+  EXPECT_LT(tight.max_error, 0.1 * loose.max_error);
+  EXPECT_GT(tight.substeps, 5 * loose.substeps);
+  // Step(1.0) is far too long for either tolerance: the controller cut it, and the first
+  // interval had to reject the whole step at least once.
+  EXPECT_GT(loose.substeps, 10);
+  EXPECT_GE(loose.error_rejections, 1);
+}
+
+TEST(GeneralizedAlphaSteps, ErrorControlOffLeavesFixedStepsUnchanged) {
+  Oscillator a(1, 0, 1, 1, 0), b(1, 0, 1, 1, 0);
+  GeneralizedAlphaOptions off;
+  GeneralizedAlphaOptions loose = off;
+  loose.error_control.rel_tol = 1e-20;  // tolerances are ignored while disabled
+  GeneralizedAlpha ga(a, off), gb(b, loose);
+  ga.Initialize(0.0);
+  gb.Initialize(0.0);
+  for (int k = 0; k < 50; ++k) {
+    const StepReport ra = ga.Step(0.1), rb = gb.Step(0.1);
+    ASSERT_EQ(ra.substeps, 1);
+    ASSERT_EQ(rb.substeps, 1);
+  }
+  EXPECT_EQ(a.x(), b.x());
+  EXPECT_EQ(a.v(), b.v());
+}
+
+TEST(GeneralizedAlphaSteps, StepSizeControlOptionsOutOfRangeThrow) {
+  Oscillator sys(1, 0, 1, 1, 0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Bad {
+    const char* name;
+    std::function<void(ale::StepSizeControl&)> set;
+  };
+  const Bad bad[] = {{"rel_tol", [&](auto& c) { c.rel_tol = 0; }},   {"abs_tol", [&](auto& c) { c.abs_tol = nan; }},
+                     {"safety", [&](auto& c) { c.safety = 1.5; }},   {"max_growth", [&](auto& c) { c.max_growth = 0.5; }},
+                     {"min_shrink", [&](auto& c) { c.min_shrink = 1; }}};
+  for (const auto& b : bad) {
+    GeneralizedAlphaOptions o;
+    b.set(o.error_control);
+    try {
+      GeneralizedAlpha ga(sys, o);
+      ADD_FAILURE() << "no exception for " << b.name;
+    } catch (const ale::InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(b.name), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

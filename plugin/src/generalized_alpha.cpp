@@ -15,6 +15,16 @@ void GeneralizedAlphaOptions::Validate() const {
   ThrowIfNot(max_halvings >= 0 && max_halvings <= 60, "ale::GeneralizedAlphaOptions", "max_halvings", max_halvings,
              "must be in 0..60");
   newton.Validate();
+  error_control.Validate();
+}
+
+void StepSizeControl::Validate() const {
+  const char* w = "ale::StepSizeControl";
+  ThrowIfNotPositive(w, "rel_tol", rel_tol);
+  ThrowIfNotPositive(w, "abs_tol", abs_tol);
+  ThrowIfNot(safety > 0.0 && safety <= 1.0, w, "safety", safety, "must lie in (0, 1]");
+  ThrowIfNot(max_growth >= 1.0 && max_growth <= 10.0, w, "max_growth", max_growth, "must lie in [1, 10]");
+  ThrowIfNot(min_shrink > 0.0 && min_shrink < 1.0, w, "min_shrink", min_shrink, "must lie in (0, 1)");
 }
 
 GeneralizedAlphaParameters GeneralizedAlphaParameters::FromRhoInf(double r) {
@@ -63,7 +73,9 @@ void GeneralizedAlpha::Reset(double t, const Eigen::VectorXd& qdd, const Eigen::
   lambda_ = lambda;
 }
 
-bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why) {
+bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, double* error) {
+  *error = 0.0;
+  *iterations = 0;
   const auto& P = p_;
   const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
   const double t1 = t_ + h;
@@ -84,6 +96,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why) {
   for (int it = 0; it <= opt_.newton.max_iterations; ++it) {
     const bool refactor = since_factor >= opt_.newton.reuse_tangent;
     sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, refactor ? &A_ : nullptr, &scale);
+    *iterations = it;
     if (!AllFinite(r) || !AllFinite(phi)) {
       *why = "non-finite residual";
       return false;
@@ -96,7 +109,21 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why) {
     chk.increment = inc;
     const double res = chk.force_residual;
     if (chk.Converged(opt_.newton, it)) {
-      *iterations = it;
+      if (opt_.error_control.enabled) {
+        // e ≈ (β − 1/6) h² (q̈_{n+1} − q̈_n): local error of the displacement update.
+        const StepSizeControl& ec = opt_.error_control;
+        const double c = std::abs(P.beta - 1.0 / 6.0) * h * h;
+        double eps = 0.0;
+        for (int i = 0; i < n; ++i)
+          eps = std::max(eps, c * std::abs(qdd[i] - qdd_[i]) / (ec.abs_tol + ec.rel_tol * std::abs(q[i])));
+        *error = eps;
+        if (!(eps <= 1.0)) {
+          std::ostringstream os;
+          os << "local error " << eps << " x tolerance";
+          *why = os.str();
+          return false;
+        }
+      }
       t_ = t1;
       q_ = q;
       v_ = v;
@@ -145,31 +172,71 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why) {
 
 StepReport GeneralizedAlpha::Step(double h) {
   ThrowIfNotPositive("ale::GeneralizedAlpha::Step", "h", h);
+  const StepSizeControl& ec = opt_.error_control;
   StepReport rep;
   const double t_end = t_ + h;
-  double hs = h;
-  int level = 0;
+  const double h_floor = std::ldexp(h, -opt_.max_halvings);  // smallest sub-step tried
+  double hs = ec.enabled && h_next_ > 0.0 ? std::min(h, std::max(h_next_, h_floor)) : h;
+  int level = 0, good_in_a_row = 0;
   rep.h_used = h;
   while (t_ < t_end - 1e-12 * h) {
-    const double step = std::min(hs, t_end - t_);
+    const double left = t_end - t_;
+    double step = std::min(hs, left);
+    // With error control the rest of the interval is cut into equal sub-steps (no sliver at the end).
+    if (ec.enabled && step < left) step = left / std::ceil(left / step * (1.0 - 1e-12));
     int iters = 0;
+    double err = 0.0;
     std::string why;
     const Eigen::VectorXd q0 = q_, v0 = v_, qdd0 = qdd_, a0 = a_, l0 = lambda_;
-    if (TryStep(step, &iters, &why)) {
-      rep.newton_iterations += iters;
+    bool ok = TryStep(step, &iters, &why, &err);
+    rep.newton_iterations += iters;
+    const bool error_reject = !ok && err > 1.0;
+    if (ok && opt_.check_health) {
+      const std::string sick = sys_.DiagnoseState(t_);
+      if (!sick.empty()) {
+        ok = false;
+        why = sick;
+      }
+    } else if (!ok && !error_reject) {
+      const std::string sick = sys_.DiagnoseState(t_ + step);  // the last Newton iterate
+      if (!sick.empty()) why += "; " + sick;
+    }
+    if (ok) {
       ++rep.substeps;
       rep.h_used = std::min(rep.h_used, step);
-      if (level > 0 && rep.substeps % 2 == 0) {  // grow back after two good sub-steps
+      rep.max_error = std::max(rep.max_error, err);
+      if (ec.enabled) {
+        const double f = err > 0.0 ? ec.safety * std::cbrt(1.0 / err) : ec.max_growth;
+        h_next_ = step * std::clamp(f, ec.min_shrink, ec.max_growth);
+        hs = std::min(h, std::max(h_next_, h_floor));
+      } else if (level > 0 && ++good_in_a_row == 2) {  // grow back after two good sub-steps
         hs *= 2.0;
         --level;
+        good_in_a_row = 0;
       }
       continue;
     }
-    rep.newton_iterations += opt_.newton.max_iterations;
     ++rep.rejections;
+    good_in_a_row = 0;
     q_ = q0, v_ = v0, qdd_ = qdd0, a_ = a0, lambda_ = l0;
     sys_.SetState(t_, q_, v_, qdd_);
-    if (++level > opt_.max_halvings) {
+    if (error_reject) {
+      ++rep.error_rejections;
+      const double shrunk = step * std::max(ec.min_shrink, ec.safety * std::cbrt(1.0 / err));
+      if (shrunk >= h_floor * (1.0 - 1e-12)) {
+        hs = shrunk;
+        h_next_ = shrunk;
+        continue;
+      }
+      std::ostringstream os;
+      os << "time step failed at t = " << t_ << ": the local error (" << err << " x tolerance at h = " << step
+         << ") needs a sub-step below h / 2^" << opt_.max_halvings
+         << ". Loosen the error tolerances or allow more halvings.";
+      rep.message = os.str();
+      rep.ok = false;
+      return rep;
+    }
+    if ((!ec.enabled && ++level > opt_.max_halvings) || step * 0.5 < h_floor * (1.0 - 1e-12)) {
       std::ostringstream os;
       os << "time step failed at t = " << t_ << " after " << opt_.max_halvings << " halvings (h = " << step
          << "): " << why << ". Consider a smaller dt or more damping (rho_inf < 1).";
@@ -178,6 +245,7 @@ StepReport GeneralizedAlpha::Step(double h) {
       return rep;
     }
     hs = 0.5 * step;
+    if (ec.enabled) h_next_ = hs;
   }
   rep.ok = true;
   return rep;

@@ -3,6 +3,8 @@
 // over the unknown coordinates (fixed and prescribed coordinates are the system's business).
 #pragma once
 
+#include <string>
+
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
@@ -38,6 +40,14 @@ class DaeSystem {
   /// True if the iteration matrix is symmetric (no ALE terms, no Kelvin–Voigt damping, no
   /// non-symmetric load stiffness): lets the solvers use a Cholesky factorisation.
   virtual bool symmetric_tangent() const { return false; }
+
+  /// Health of the state last passed to Evaluate or SetState, at time t: empty if healthy,
+  /// else the cause and where (non-finite coordinate, inverted element, ...). The integrators
+  /// call it on every accepted step and after a failed one. Default: no check.
+  virtual std::string DiagnoseState(double t) const {
+    (void)t;
+    return {};
+  }
 
   /// Scales every external load (statics: the load factor λ of the load stepping).
   virtual void SetLoadFactor(double factor) = 0;

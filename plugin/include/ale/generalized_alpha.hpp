@@ -2,6 +2,21 @@
 // (Chung & Hulbert 1993 in the form of Arnold & Brüls 2007; notes §7), with Newton on the
 // accelerations and multipliers, a scaled iteration matrix, convergence on residual and
 // increment, and step rejection with retry at half the step.
+//
+// Step control. A step whose Newton iteration fails (or whose state the system reports as
+// unhealthy: non-finite, inverted element) is retried with half the sub-step, at most
+// `max_halvings` times; after two consecutive accepted sub-steps the sub-step doubles again, and
+// every call of Step(h) starts from h (or, with error control, from the controller's last size).
+//
+// Optional local-error control (`error_control.enabled`, off by default so that fixed-step
+// results stay as they were): the local truncation error of the Newmark-type displacement update
+// is estimated from the difference between the corrected displacement and its second-order
+// Taylor predictor, e = q_{n+1} − (q_n + h q̇_n + h²/2 q̈_n) minus the part the method integrates
+// exactly, which gives (Géradin & Cardona 2001, §7.4; Zienkiewicz & Xie 1991)
+//     e ≈ (β − 1/6) h² (q̈_{n+1} − q̈_n),
+// measured as ε = max_i |e_i| / (abs_tol + rel_tol |q_i|). A sub-step with ε > 1 is rejected;
+// the next size is h · min(max_growth, max(min_shrink, safety · ε^(−1/3))) (e = O(h³)), never
+// larger than the h given to Step (an output interval) and never below h / 2^max_halvings.
 #pragma once
 
 #include <functional>
@@ -12,10 +27,25 @@
 
 namespace ale {
 
+/// Local-error-based step-size control (see the file comment). Off by default.
+struct StepSizeControl {
+  bool enabled = false;
+  double rel_tol = 1e-4;    ///< relative to |q_i|
+  double abs_tol = 1e-7;    ///< [units of q: m, or 1 for slopes]
+  double safety = 0.9;      ///< factor on the optimal size
+  double max_growth = 2.0;  ///< the sub-step grows by at most this factor per accepted sub-step
+  double min_shrink = 0.2;  ///< and shrinks by at most this factor per rejection
+  void Validate() const;
+};
+
 struct GeneralizedAlphaOptions {
   double rho_inf = 0.9;  ///< spectral radius at infinite frequency, in [0, 1]; 1 = no numerical dissipation
   NewtonOptions newton;
   int max_halvings = 10;  ///< a failing step is retried with h/2 up to this many times
+  StepSizeControl error_control;
+  /// Ask the system to check every accepted sub-step (DaeSystem::DiagnoseState: non-finite
+  /// values, inverted elements); an unhealthy state is rejected like a Newton failure.
+  bool check_health = true;
   void Validate() const;
 };
 
@@ -30,7 +60,9 @@ struct StepReport {
   double h_used = 0.0;      ///< the smallest sub-step that was needed
   int substeps = 0;         ///< sub-steps taken to cover the step
   int newton_iterations = 0;
-  int rejections = 0;
+  int rejections = 0;        ///< sub-steps rejected (Newton failure, unhealthy state or local error)
+  int error_rejections = 0;  ///< of which rejected by the local-error test
+  double max_error = 0.0;    ///< largest accepted local-error ratio ε (error control only)
   std::string message;      ///< failure reason
 };
 
@@ -58,9 +90,16 @@ class GeneralizedAlpha {
   long factorizations() const { return kkt_.linear_solver().numeric_count(); }
   long symbolic_factorizations() const { return kkt_.linear_solver().symbolic_count(); }
   const GeneralizedAlphaParameters& parameters() const { return p_; }
+  const GeneralizedAlphaOptions& options() const { return opt_; }
+  /// The sub-step size the error controller will try next (0: none yet, Step(h) tries h).
+  double next_step_size() const { return h_next_; }
+  /// Restores the controller's next size (checkpoints: resuming gives the same step sequence).
+  void set_next_step_size(double h) { h_next_ = h; }
 
  private:
-  bool TryStep(double h, int* iterations, std::string* why);
+  /// One sub-step of size h; commits the state and returns true on success. `error` receives
+  /// ε (error control; 0 otherwise); a converged sub-step with ε > 1 is not committed.
+  bool TryStep(double h, int* iterations, std::string* why, double* error);
 
   DaeSystem& sys_;
   GeneralizedAlphaOptions opt_;
@@ -70,6 +109,7 @@ class GeneralizedAlpha {
   Eigen::VectorXd q_, v_, qdd_, a_, lambda_;
   SparseMatrix A_;
   Eigen::VectorXd diag_;
+  double h_next_ = 0.0;
 };
 
 }  // namespace ale

@@ -155,6 +155,8 @@ class Model : public DaeSystem {
   void SetLoadFactor(double factor) override { load_factor_ = factor; }
   bool symmetric_tangent() const override { return symmetric_; }
   double load_factor() const { return load_factor_; }
+  /// Non-finite coordinates/velocities and inverted elements of the current state (health.hpp).
+  std::string DiagnoseState(double t) const override;
 
   /// Evaluates Φ at the current global q (constraint check for sensors and tests).
   Eigen::VectorXd ConstraintErrors(double t) const;
