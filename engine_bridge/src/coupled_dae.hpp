@@ -1,0 +1,102 @@
+// The coupled index-3 DAE of a MultibodySystem with ALE–ANCF bodies, as an ale::DaeSystem:
+//
+//   unknowns     z = [ flexible unknowns of the Model (n_f) ; free rigid mobilities (n_r) ]
+//   multipliers  λ = [ Model constraints (m_f) ; Simbody holonomic constraints (m_s) ; couplings (m_c) ]
+//
+// The rigid part is Simbody's: its residual comes from SimbodyMatterSubsystem::calcResidualForce
+//   r_r = M u̇ + Gᵀλ_s + f_inertial − f_applied − (coupling forces from λ_c),
+// its mass matrix from calcM, the rest of its iteration matrix (∂r_r/∂u, ∂r_r/∂x: gyroscopic,
+// gravity, spring and constraint-Hessian terms) by central differences over the n_r free
+// mobilities. The rigid "coordinate" unknowns x live in u-space: q = q_b + N(q_b)(x − x_b) about
+// the last accepted state b (exact for mobilizers with q̇ = u such as pins and sliders; first
+// order in the step for rotations parametrised otherwise, then quaternions are renormalised).
+// Mobilities with prescribed motion (Simbody Motion at Position level, or locks) are not
+// unknowns: their q, u come from System::prescribe and their u̇ from an Acceleration-stage
+// realization at the same time.
+//
+// Coupling rows (exact, position level), for a node tied to body B:
+//   Φ = r − (p_B + R_B s)          (3 rows; Jacobian +I on r, −J_station on x)
+//   Φ = r,x − R_B a_x, r,y − R_B a_y   (face couplings; Jacobian +I, +[R a]× J_ω)
+// whose reactions on B are a force λ at the station and a torque (R a) × λ.
+#pragma once
+
+#include <vector>
+
+#include "SimTKsimbody.h"
+#include "ale/bridge/flexible_body_subsystem.hpp"
+#include "ale/dae_system.hpp"
+
+namespace ale::bridge::detail {
+
+class CoupledDae : public DaeSystem {
+ public:
+  CoupledDae(const SimTK::MultibodySystem& system, FlexibleBodySubsystem& flex);
+
+  /// Takes time, rigid q/u and the flexible state from `s`, resolves the couplings (attachment
+  /// geometry from the current poses unless `keep_geometry`), numbers unknowns and multipliers.
+  void Build(const SimTK::State& s, bool keep_geometry);
+
+  int num_unknowns() const override { return nf_ + nr_; }
+  int num_multipliers() const override { return mf_ + ms_ + mc_; }
+  void Evaluate(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& zd, const Eigen::VectorXd& zdd,
+                const Eigen::VectorXd& lambda, double cM, double cC, double cK, Eigen::VectorXd* r,
+                Eigen::VectorXd* phi, SparseMatrix* A, double* force_scale) override;
+  int pattern_version() const override { return pattern_version_; }
+  void GetState(Eigen::VectorXd* z, Eigen::VectorXd* zd, Eigen::VectorXd* zdd) const override;
+  void SetState(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& zd, const Eigen::VectorXd& zdd) override;
+  void SetLoadFactor(double f) override { model().SetLoadFactor(f); }
+
+  /// The accepted state as a Simbody State (time, rigid q, u, flexible z), realized to Velocity.
+  const SimTK::State& state() const { return base_; }
+  /// Writes the accepted flexible coordinates into the State's z.
+  void SyncFlexToState();
+  int num_flex_unknowns() const { return nf_; }
+  int num_rigid_unknowns() const { return nr_; }
+  int num_flex_multipliers() const { return mf_; }
+  int num_simbody_multipliers() const { return ms_; }
+  int num_coupling_equations() const { return mc_; }
+  /// Coupling violations at the accepted state: max |position row| [m], max |slope row| [-].
+  void CouplingErrors(double* position, double* slope) const;
+  /// Simbody's holonomic constraint errors at the accepted state (max abs) [m or rad].
+  double SimbodyConstraintError() const;
+  SimTK::State& scratch() { return s_; }
+
+ private:
+  struct Tie {
+    SimTK::MobilizedBodyIndex mobod;
+    int coord = 0;        ///< global flexible coordinate of the node's r (then r,x, r,y)
+    bool slopes = false;  ///< face coupling: also r,x and r,y
+    SimTK::Vec3 s_B, ax_B, ay_B;  ///< station and slopes in the body frame
+    int row = 0;          ///< first coupling row
+  };
+  Model& model() { return flex_.updModel(); }
+  const Model& model() const { return flex_.getModel(); }
+  void SetRigid(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u);
+  void PrescribedAccelerations(double t);
+  /// r_r at the scratch state's q, u (set by SetRigid), for free u̇ `a` and multipliers.
+  Eigen::VectorXd RigidResidual(const Eigen::VectorXd& a, const Eigen::VectorXd& lam_s,
+                                const Eigen::VectorXd& lam_c, double* scale);
+  void CouplingRows(const SimTK::State& st, const Eigen::VectorXd& qf, Eigen::Ref<Eigen::VectorXd> phi_c,
+                    std::vector<Eigen::Triplet<double>>* rigid_jac) const;
+
+  const SimTK::MultibodySystem& system_;
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  FlexibleBodySubsystem& flex_;
+  SimTK::State s_, base_;
+  std::vector<int> free_u_, prescribed_u_, u_to_free_;
+  std::vector<Tie> ties_;
+  int nf_ = 0, nr_ = 0, mf_ = 0, ms_ = 0, mc_ = 0;
+  Eigen::VectorXd x_, ur_, ar_, x_base_;
+  std::vector<int> flex_unknown_;  ///< global flexible coordinate → flexible unknown (−1)
+  SimTK::Vector udot_prescribed_;
+  double prescribed_t_ = std::numeric_limits<double>::quiet_NaN();
+  // iteration-matrix assembly: the Model's matrix is copied by a value map
+  int pattern_version_ = 0, model_pattern_ = -1;
+  SparseMatrix Af_;
+  std::vector<int> af_map_;
+  std::vector<Eigen::Triplet<double>> extra_;
+  std::vector<int> extra_slots_;
+  bool have_pattern_ = false;
+};
+
+}  // namespace ale::bridge::detail
