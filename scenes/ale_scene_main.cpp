@@ -25,6 +25,8 @@ const char kUsage[] =
     "usage: ale_scene list\n"
     "       ale_scene describe SCENE\n"
     "       ale_scene run SCENE [--set NAME=VALUE]... [--out DIR]\n"
+    "                 [--render] [--fps N] [--size WxH] [--field NAME] [--vtk] [--resolution N]\n"
+    "                 [--camera fit|fixed|follow] [--eye X,Y,Z] [--target X,Y,Z] [--view X,Y,Z]\n"
     "       ale_scene --help\n"
     "\n"
     "commands:\n"
@@ -35,6 +37,20 @@ const char kUsage[] =
     "options of run:\n"
     "  --set NAME=VALUE  override a parameter (repeatable; the last one of a name wins)\n"
     "  --out DIR         output directory\n"
+    "  --render          render frames headless (OSMesa) to DIR/frames/frame_%05d.png at --fps per\n"
+    "                    second of SIMULATED time (statics: per unit of load factor), then DIR/SCENE.mp4\n"
+    "                    if ffmpeg is installed (a note says so when it is not)\n"
+    "  --fps N           frames per simulated second (default 25)\n"
+    "  --size WxH        image size in pixels (default 1280x720)\n"
+    "  --field NAME      colour field: von_mises [Pa] (Cauchy stress), axial_strain [-] (Green E_hh),\n"
+    "                    displacement [m] (default von_mises)\n"
+    "  --resolution N    sampling grid per element face, N x N (default 10)\n"
+    "  --vtk             ParaView output at the same rate: DIR/vtk/SCENE_%05d.vtu (linear hexahedra,\n"
+    "                    4 x 4 x 4 per element; reference, displacement and the fields) and DIR/SCENE.pvd\n"
+    "  --camera PRESET   fit (default: everything in view, zooms out only), fixed (--eye, --target),\n"
+    "                    follow (tracks the scene's focus point, e.g. the beam tip)\n"
+    "  --eye X,Y,Z, --target X,Y,Z   fixed camera [m];  --view X,Y,Z   view direction of fit/follow\n"
+    "  Without --render and --vtk nothing is sampled or rendered (no GL context is made).\n"
     "\n"
     "SIGINT/SIGTERM stop the scene at its next step (status \"interrupted\"); a second one aborts.\n"
     "exit status: 0 ok, 1 scene failed, 2 bad command line or parameter, 130 interrupted\n";
@@ -87,6 +103,50 @@ Scene* FindScene(const std::vector<std::unique_ptr<Scene>>& scenes, const std::s
   return nullptr;
 }
 
+bool IsRenderOption(const std::string& a) {
+  const std::string name = a.substr(0, a.find('='));
+  for (const char* o : {"--fps", "--size", "--field", "--resolution", "--camera", "--eye", "--target", "--view"})
+    if (name == o) return true;
+  return false;
+}
+
+bool ParseVec3f(const std::string& v, ale::render::Vec3f* out) {
+  char tail = 0;
+  return std::sscanf(v.c_str(), "%f,%f,%f%c", &(*out)[0], &(*out)[1], &(*out)[2], &tail) == 3;
+}
+
+/// Applies one frame option; returns an error message naming the option and value, or "".
+std::string ApplyRenderOption(const std::string& name, const std::string& v, RenderOptions* o) {
+  char tail = 0;
+  if (name == "--fps") {
+    if (std::sscanf(v.c_str(), "%lf%c", &o->fps, &tail) != 1) return "--fps expects a number, got '" + v + "'";
+  } else if (name == "--size") {
+    if (std::sscanf(v.c_str(), "%dx%d%c", &o->width, &o->height, &tail) != 2)
+      return "--size expects WxH (e.g. 1280x720), got '" + v + "'";
+  } else if (name == "--field") {
+    o->field = v;
+  } else if (name == "--resolution") {
+    if (std::sscanf(v.c_str(), "%d%c", &o->face_resolution, &tail) != 1)
+      return "--resolution expects an integer, got '" + v + "'";
+  } else if (name == "--camera") {
+    try {
+      o->camera.preset = ale::render::ParseCameraPreset(v);
+    } catch (const std::exception& e) {
+      return std::string("--camera: ") + e.what();
+    }
+  } else {
+    ale::render::Vec3f x;
+    if (!ParseVec3f(v, &x)) return name + " expects X,Y,Z, got '" + v + "'";
+    if (name == "--eye") o->camera.eye = x;
+    if (name == "--target") o->camera.target = x;
+    if (name == "--view") {
+      if (x[0] == 0 && x[1] == 0 && x[2] == 0) return "--view 0,0,0: the view direction must not be zero";
+      o->camera.direction = x;
+    }
+  }
+  return "";
+}
+
 int CmdList(const std::vector<std::string>& rest) {
   if (!rest.empty()) {
     if (IsHelp(rest[0])) {
@@ -122,6 +182,7 @@ int CmdRun(const std::vector<std::string>& rest, const std::vector<std::string>&
   std::string scene_name, out_dir;
   bool have_scene = false, have_out = false;
   std::map<std::string, std::string> overrides;
+  RenderOptions opt_render;
 
   for (std::size_t i = 0; i < rest.size(); ++i) {
     const std::string& a = rest[i];
@@ -151,6 +212,21 @@ int CmdRun(const std::vector<std::string>& rest, const std::vector<std::string>&
       }
       if (out_dir.empty()) return UsageError("--out: empty directory name");
       have_out = true;
+    } else if (a == "--render") {
+      opt_render.render = true;
+    } else if (a == "--vtk") {
+      opt_render.vtk = true;
+    } else if (IsRenderOption(a)) {
+      const std::string name = a.substr(0, a.find('='));
+      std::string val;
+      if (a.find('=') != std::string::npos) {
+        val = a.substr(a.find('=') + 1);
+      } else {
+        if (i + 1 >= rest.size()) return UsageError(name + ": missing argument");
+        val = rest[++i];
+      }
+      const std::string err = ApplyRenderOption(name, val, &opt_render);
+      if (!err.empty()) return UsageError(err);
     } else if (a.size() > 1 && a[0] == '-') {
       return UsageError("run: unknown option '" + a + "'");
     } else if (!have_scene) {
@@ -184,7 +260,13 @@ int CmdRun(const std::vector<std::string>& rest, const std::vector<std::string>&
   g_stderr_tty = tty ? 1 : 0;
   InstallStopHandlers();
 
+  try {
+    opt_render.Validate();
+  } catch (const ParameterError& e) {
+    return UsageError(e.what());
+  }
   RunOptions opt;
+  opt.render = opt_render;
   opt.out_dir = out_dir;
   opt.progress = tty;
   opt.stop_requested = [] { return g_stop != 0; };

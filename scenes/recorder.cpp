@@ -325,6 +325,7 @@ RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt)
   out.status = "ok";
   out.exit_code = 0;
   try {
+    if (opt.render.enabled()) rec->AttachFrames(std::make_unique<FrameOutput>(opt.out_dir, scene.name(), opt.render));
     scene.Run(params, *rec);
   } catch (const ParameterError& e) {
     out.status = "failed";
@@ -349,6 +350,16 @@ RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt)
   out.steps = rec->steps();
   rec->EndProgress();
   rec->CloseHistory();
+  if (FrameOutput* fo = rec->frames()) {
+    const FrameReport fr = fo->Finish();
+    rec->SetResult("frames", static_cast<double>(fr.frames));
+    rec->SetResult("frames_wall_time_s", fr.seconds);
+    if (opt.render.render) {
+      rec->SetResultText("frames_dir", fo->frames_dir());
+      rec->SetResultText("video", fr.video.empty() ? "none: " + fr.note : fr.video);
+      if (!fr.note.empty()) std::fprintf(stderr, "ale_scene: no video: %s\n", fr.note.c_str());
+    }
+  }
 
   RunSummary s;
   s.scene = scene.name();

@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "frame_output.hpp"
 #include "scene.hpp"
 
 namespace ale::scenes {
@@ -62,6 +64,13 @@ class FileRecorder : public Recorder {
   void SetResult(const std::string& key, double value) override;
   void SetResultText(const std::string& key, const std::string& value) override;
   bool StopRequested() const override { return opt_.stop_requested && opt_.stop_requested(); }
+  bool WantsFrame(double t) const override { return frames_ && frames_->WantsFrame(t); }
+  void Frame(double t, const FrameSource& source) override {
+    if (frames_) frames_->Frame(t, source);
+  }
+  /// Frames (--render / --vtk) go to `frames`; without one, WantsFrame is always false.
+  void AttachFrames(std::unique_ptr<FrameOutput> frames) { frames_ = std::move(frames); }
+  FrameOutput* frames() { return frames_.get(); }
 
   /// Erases the progress line (if one is shown).
   void EndProgress();
@@ -99,6 +108,7 @@ class FileRecorder : public Recorder {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_progress_{};
   bool progress_shown_ = false;
+  std::unique_ptr<FrameOutput> frames_;
 };
 
 struct RunOptions {
@@ -106,6 +116,7 @@ struct RunOptions {
   bool progress = false;                 ///< progress line on stderr
   std::function<bool()> stop_requested;  ///< interrupt flag (signal handler)
   std::string command_line;              ///< recorded in summary.json
+  RenderOptions render;                  ///< --render / --vtk (off: no frame work at all)
 };
 
 struct RunOutcome {

@@ -13,6 +13,13 @@
 
 #include <Eigen/Core>
 
+#include "ale/render/snapshot.hpp"
+
+namespace ale {
+class Model;
+struct Placement;
+}  // namespace ale
+
 namespace ale::scenes {
 
 struct ParamSpec {
@@ -63,6 +70,25 @@ struct Event {
   std::string detail;
 };
 
+/// What a scene shows in a frame: flexible bodies of a model (the runner samples them) and
+/// rigid primitives at their poses (hub, ground; a Simbody-bridge scene fills them from its
+/// decorative geometry), plus a point the `follow` camera tracks. Pointers only: valid during
+/// the Recorder::Frame call.
+struct FrameSource {
+  struct Flexible {
+    const Model* model = nullptr;
+    int body = 0;
+    /// Undeformed placement displacements are measured from; null: the body's mesh placement.
+    const Placement* reference = nullptr;
+  };
+  std::vector<Flexible> flexible;
+  std::vector<render::RigidPrimitive> rigid;
+  bool has_focus = false;
+  Eigen::Vector3d focus = Eigen::Vector3d::Zero();
+  /// Every body of `m`, each measured from its own mesh placement.
+  static FrameSource AllBodies(const Model& m);
+};
+
 /// Collects what a scene reports; the runner turns it into history.csv and summary.json.
 class Recorder {
  public:
@@ -82,6 +108,14 @@ class Recorder {
   virtual void SetResultText(const std::string& key, const std::string& value) = 0;
   /// True once an interrupt was requested: the scene should stop at the next step.
   virtual bool StopRequested() const { return false; }
+  /// Frames (rendering, ParaView output): true when a frame of the state at simulated time t
+  /// (load factor λ for statics) is due. Scenes ask after each accepted step and, if true, call
+  /// Frame with what to show. Default: never, so a run without --render does no such work.
+  virtual bool WantsFrame(double t) const {
+    (void)t;
+    return false;
+  }
+  virtual void Frame(double t, const FrameSource& source) { (void)t, (void)source; }
 };
 
 class Scene {

@@ -153,6 +153,7 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
   rec.SetColumns(cols);
   m.SetLoadFactor(0.0);
   rec.Row(Row(0.0, sensors()));
+  if (rec.WantsFrame(0.0)) rec.Frame(0.0, FrameSource::AllBodies(m));
   StaticOptions so;
   so.load_steps = p.integer("load_steps");
   so.adaptive = p.boolean("adaptive");
@@ -167,6 +168,7 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
       rec.Row(Row(lambda, sensors()));
       last_row = lambda;
     }
+    if (rec.WantsFrame(lambda)) rec.Frame(lambda, FrameSource::AllBodies(m));  // λ plays the time
     std::ostringstream os;
     os << "lambda " << lambda;
     rec.Progress(lambda, os.str());
@@ -200,6 +202,7 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
     ledger->last_power = m.CalcDampingPower();
   }
   rec.Row(Row(0.0, sensors()));
+  if (rec.WantsFrame(0.0)) rec.Frame(0.0, FrameSource::AllBodies(m));
   const double dt = p.real("dt"), t_end = p.real("t_end");
   const long nsteps = std::max(1L, std::lround(t_end / dt));
   const int every = p.integer("output_every");
@@ -228,6 +231,7 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
       throw std::runtime_error(sr.message);
     }
     if (k % every == 0 || k == nsteps) rec.Row(Row(ga.time(), sensors()));
+    if (rec.WantsFrame(ga.time())) rec.Frame(ga.time(), FrameSource::AllBodies(m));
     rec.Progress(ga.time() / t_end, "t = " + std::to_string(ga.time()));
   }
 }

@@ -314,6 +314,32 @@ class MovingBeamScene : public Scene {
       rec.Row(r);
     };
     row(0.0);
+    // Frames: the beam measured from its undeformed shape at the current flow (the material at
+    // the exit h_hub(t) sits at x = 0), the hub as a grey box behind the exit, the world axes.
+    const auto frame = [&](double t) {
+      if (!rec.WantsFrame(t)) return;
+      Placement flow;
+      flow.origin = Vec3(beam.HubH(t), 0, 0);
+      flow.R.col(0) = Vec3::UnitZ();
+      flow.R.col(1) = Vec3::UnitY();
+      flow.R.col(2) = -Vec3::UnitX();
+      FrameSource src;
+      src.flexible.push_back({&beam.model(), 0, &flow});
+      render::RigidPrimitive hub;
+      hub.kind = render::RigidPrimitive::Kind::kBox;
+      hub.pose.origin = {-0.2f, 0, 0};
+      hub.half_extents = {0.2f, static_cast<float>(0.75 * c.H), static_cast<float>(4 * c.W)};
+      src.rigid.push_back(hub);
+      render::RigidPrimitive axes;
+      axes.kind = render::RigidPrimitive::Kind::kFrame;
+      axes.pose.origin = {-0.4f, 0, -static_cast<float>(4 * c.W)};
+      axes.length = 0.3f;
+      src.rigid.push_back(axes);
+      src.has_focus = true;
+      src.focus = beam.model().Position(0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0));
+      rec.Frame(t, src);
+    };
+    frame(0.0);
     const long nsteps = std::max(1L, std::lround(t_end / dt));
     const int every = p.integer("output_every");
     double max_jump = 0.0;
@@ -359,6 +385,7 @@ class MovingBeamScene : public Scene {
         rec.SetResult("max_energy_jump", max_jump);
       }
       if (k % every == 0 || k == nsteps || !kind.empty()) row(ga->time());
+      frame(ga->time());
       rec.Progress(ga->time() / t_end, "t = " + std::to_string(ga->time()));
     }
   }

@@ -9,6 +9,7 @@ PACKAGES=(
   libosmesa6-dev libpng-dev
   libgtest-dev libbenchmark-dev nlohmann-json3-dev
   gnuplot-nox ffmpeg
+  libstb-dev python3-vtk9
 )
 
 missing=()
