@@ -164,3 +164,85 @@ TEST(Validation, AleStateRejectsNonFiniteCoordinate) {
       },
       ale::InvalidArgument);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Model, constraint and integrator entry points
+// ---------------------------------------------------------------------------------------------
+#include "ale/constraints.hpp"
+#include "ale/generalized_alpha.hpp"
+#include "ale/model.hpp"
+
+namespace {
+std::unique_ptr<ale::Model> TwoElementBar() {
+  auto m = std::make_unique<ale::Model>();
+  ale::BoxMeshSpec ms;
+  ms.elements = 2;
+  ale::BodyOptions bo;
+  bo.material = kGood;
+  m->AddBody(ms, bo);
+  return m;
+}
+}  // namespace
+
+TEST(Validation, ModelRejectsBadBodyFaceAndNode) {
+  auto m = TwoElementBar();
+  for (int b : {-1, 1, 7}) {
+    ExpectInvalid([&] { m->mesh(b); }, "body", b, "mesh(body)");
+    ExpectInvalid([&] { m->ClampLayer(b, 0); }, "body", b, "ClampLayer(body)");
+    ExpectInvalid([&] { m->PinNode(b, 0); }, "body", b, "PinNode(body)");
+    ExpectInvalid([&] { ale::RigidPlate::Attach(m.get(), b, 0); }, "body", b, "RigidPlate::Attach(body)");
+  }
+  for (int face : {-1, 3, 100}) {
+    ExpectInvalid([&] { m->ClampLayer(0, face); }, "layer", face, "ClampLayer(face)");
+    ExpectInvalid([&] { ale::RigidPlate::Attach(m.get(), 0, face); }, "layer", face, "RigidPlate::Attach(face)");
+  }
+  for (int node : {-1, 12, 1000}) ExpectInvalid([&] { m->PinNode(0, node); }, "node", node, "PinNode(node)");
+  ExpectInvalid([&] { m->SetKind(-3, ale::CoordinateKind::kFixed); }, "coordinate", -3, "SetKind");
+  ExpectInvalid([&] { m->AddExtraCoordinates(Eigen::VectorXd::Constant(2, kNaN)); }, "initial", kNaN,
+                "AddExtraCoordinates");
+  EXPECT_THROW(m->Prescribe(0, ale::Prescription()), ale::InvalidArgument);
+  EXPECT_THROW(m->AddConstraint(nullptr), ale::InvalidArgument);
+  EXPECT_THROW(m->AddLoad(nullptr), ale::InvalidArgument);
+  EXPECT_NO_THROW(m->ClampLayer(0, 2));
+}
+
+TEST(Validation, ConstraintOnARemovedNodeIsRefused) {
+  // A rigid plate attached to the tail face of a 2-element body, then moved into a model
+  // rebuilt with one element (the node layer it was tied to no longer exists).
+  auto big = TwoElementBar();
+  auto plate = ale::RigidPlate::Attach(big.get(), 0, 2);
+  ale::Model small;
+  ale::BoxMeshSpec ms;
+  ms.elements = 1;
+  ale::BodyOptions bo;
+  bo.material = kGood;
+  small.AddBody(ms, bo);
+  small.AddConstraint(std::move(plate));
+  try {
+    small.Finalize();
+    ADD_FAILURE() << "no exception";
+  } catch (const ale::InvalidArgument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("rigid_plate"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("removed node"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(std::to_string(small.num_coordinates())), std::string::npos) << msg;
+  }
+}
+
+TEST(Validation, IntegratorRejectsBadTimesAndHistories) {
+  auto m = TwoElementBar();
+  m->ClampLayer(0, 0);
+  m->Finalize();
+  ale::GeneralizedAlpha ga(*m, ale::GeneralizedAlphaOptions());
+  ExpectInvalid([&] { ga.Initialize(kNaN); }, "t0", kNaN, "Initialize");
+  ga.Initialize(0.0);
+  const int n = m->num_unknowns();
+  const Eigen::VectorXd ok = Eigen::VectorXd::Zero(n), short_ = Eigen::VectorXd::Zero(n - 1), none(0);
+  ExpectInvalid([&] { ga.Reset(0.0, short_, ok, none); }, "size", n - 1, "Reset(qdd)");
+  ExpectInvalid([&] { ga.Reset(0.0, ok, short_, none); }, "size", n - 1, "Reset(a_pseudo)");
+  ExpectInvalid([&] { ga.Reset(0.0, ok, ok, Eigen::VectorXd::Zero(3)); }, "size", 3, "Reset(lambda)");
+  ExpectInvalid([&] { ga.Reset(kInf, ok, ok, none); }, "t", kInf, "Reset(t)");
+  for (double h : {0.0, -1e-3, kNaN, kInf}) ExpectInvalid([&] { ga.Step(h); }, "h", h, "Step(h)");
+  EXPECT_NO_THROW(ga.Reset(0.0, ok, ok, none));
+  EXPECT_TRUE(ga.Step(1e-4).ok);
+}

@@ -2,12 +2,17 @@
 
 #include "ale/constraints.hpp"
 
+#include <algorithm>
+
 #include "ale/errors.hpp"
 
 namespace ale {
 
 std::unique_ptr<RigidPlate> RigidPlate::Attach(Model* model, int body, int layer) {
-  const BoxMesh& mesh = model->mesh(body);
+  if (!model) throw InvalidArgument("ale::RigidPlate::Attach: null model");
+  const BoxMesh& mesh = model->mesh(body);  // throws for a bad body
+  ThrowIfNot(layer >= 0 && layer < mesh.num_layers(), "ale::RigidPlate::Attach", "layer", layer,
+             "is out of range (face index: 0 .. number of elements)");
   const int off = model->body_offset(body);
   std::unique_ptr<RigidPlate> c(new RigidPlate());
   const std::vector<int> nodes = mesh.LayerNodes(layer);
@@ -32,6 +37,12 @@ std::unique_ptr<RigidPlate> RigidPlate::Attach(Model* model, int body, int layer
   init << p, d1, d2, d3;
   c->plate_ = model->AddExtraCoordinates(init);
   return c;
+}
+
+int RigidPlate::max_coordinate() const {
+  int m = plate_ + 11;
+  for (int n : nodes_) m = std::max(m, n + 8);
+  return m;
 }
 
 void RigidPlate::Evaluate(const Eigen::VectorXd& q, double, Eigen::Ref<Eigen::VectorXd> phi, Triplets* jac) const {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "ale/errors.hpp"
@@ -43,6 +44,7 @@ GeneralizedAlpha::GeneralizedAlpha(DaeSystem& system, const GeneralizedAlphaOpti
 }
 
 void GeneralizedAlpha::Initialize(double t0) {
+  ThrowIfNotFinite("ale::GeneralizedAlpha::Initialize", "t0", t0);
   t_ = t0;
   Eigen::VectorXd a0;
   sys_.GetState(&q_, &v_, &a0);
@@ -65,6 +67,16 @@ void GeneralizedAlpha::Initialize(double t0) {
 
 void GeneralizedAlpha::Reset(double t, const Eigen::VectorXd& qdd, const Eigen::VectorXd& a_pseudo,
                              const Eigen::VectorXd& lambda) {
+  const char* w = "ale::GeneralizedAlpha::Reset";
+  ThrowIfNotFinite(w, "t", t);
+  const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
+  ThrowIfNot(qdd.size() == n, w, "qdd size", static_cast<double>(qdd.size()), ("must equal the unknowns, " + std::to_string(n)).c_str());
+  ThrowIfNot(a_pseudo.size() == n, w, "a_pseudo size", static_cast<double>(a_pseudo.size()),
+             ("must equal the unknowns, " + std::to_string(n)).c_str());
+  ThrowIfNot(lambda.size() == m, w, "lambda size", static_cast<double>(lambda.size()),
+             ("must equal the multipliers, " + std::to_string(m)).c_str());
+  ThrowIfNot(qdd.allFinite() && a_pseudo.allFinite() && lambda.allFinite(), w, "history", std::numeric_limits<double>::quiet_NaN(),
+             "is not finite (qdd, a_pseudo or lambda)");
   t_ = t;
   Eigen::VectorXd dummy;
   sys_.GetState(&q_, &v_, &dummy);

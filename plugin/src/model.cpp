@@ -36,6 +36,14 @@ struct Model::Body {
   }
 };
 
+namespace {
+void ThrowIfBadBody(const char* where, int body, int num_bodies) {
+  if (body < 0 || body >= num_bodies)
+    throw InvalidArgument(std::string(where) + ": body = " + std::to_string(body) + " is out of range (the model has " +
+                          std::to_string(num_bodies) + " bodies)");
+}
+}  // namespace
+
 Model::Model() = default;
 Model::~Model() = default;
 
@@ -64,6 +72,7 @@ int Model::AddBody(const BoxMeshSpec& mesh, const BodyOptions& options) {
 }
 
 int Model::AddExtraCoordinates(const Eigen::VectorXd& initial) {
+  for (int i = 0; i < initial.size(); ++i) ThrowIfNotFinite("ale::Model::AddExtraCoordinates", "initial", initial[i]);
   const int first = static_cast<int>(q_.size());
   q_.conservativeResize(first + initial.size());
   v_.conservativeResize(first + initial.size());
@@ -84,35 +93,51 @@ void Model::SetKind(int coordinate, CoordinateKind kind) {
 }
 
 void Model::Prescribe(int coordinate, Prescription p) {
+  if (!p) throw InvalidArgument("ale::Model::Prescribe: empty prescription for coordinate " + std::to_string(coordinate));
   SetKind(coordinate, CoordinateKind::kPrescribed);
   prescriptions_.emplace_back(coordinate, std::move(p));
 }
 
 void Model::AddConstraint(std::unique_ptr<Constraint> c) {
+  if (!c) throw InvalidArgument("ale::Model::AddConstraint: null constraint");
   constraints_.push_back(std::move(c));
   finalized_ = false;
 }
 void Model::AddLoad(std::unique_ptr<Load> l) {
+  if (!l) throw InvalidArgument("ale::Model::AddLoad: null load");
   loads_.push_back(std::move(l));
   finalized_ = false;
 }
 
-const BoxMesh& Model::mesh(int body) const { return bodies_.at(body)->mesh; }
-const SolidElement& Model::element(int body) const { return bodies_.at(body)->element; }
-int Model::body_offset(int body) const { return bodies_.at(body)->offset; }
+const BoxMesh& Model::mesh(int body) const {
+  ThrowIfBadBody("ale::Model::mesh", body, num_bodies());
+  return bodies_[body]->mesh;
+}
+const SolidElement& Model::element(int body) const {
+  ThrowIfBadBody("ale::Model::element", body, num_bodies());
+  return bodies_[body]->element;
+}
+int Model::body_offset(int body) const {
+  ThrowIfBadBody("ale::Model::body_offset", body, num_bodies());
+  return bodies_[body]->offset;
+}
 
 void Model::ClampLayer(int body, int layer) {
   // A clamped face of a solid has u = 0 on the face: positions and the in-face slopes r,x, r,y
   // are fixed; the slope r,h normal to the face is not (fixing it too forbids axial and shear
   // strain at the root and makes bending converge at first order only: measured 5.4 % too
   // stiff with 8 elements, against ~1e-5 with r,h free).
-  const Body& b = *bodies_.at(body);
+  ThrowIfBadBody("ale::Model::ClampLayer", body, num_bodies());
+  const Body& b = *bodies_[body];
+  ThrowIfNot(layer >= 0 && layer < b.mesh.num_layers(), "ale::Model::ClampLayer", "layer", layer,
+             "is out of range (face index: 0 .. number of elements)");
   for (int n : b.mesh.LayerNodes(layer))
     for (int k = 0; k < 9; ++k) SetKind(b.offset + b.mesh.node_coordinate(n, k), CoordinateKind::kFixed);
 }
 
 void Model::PinNode(int body, int node) {
-  const Body& b = *bodies_.at(body);
+  ThrowIfBadBody("ale::Model::PinNode", body, num_bodies());
+  const Body& b = *bodies_[body];
   ThrowIfNot(node >= 0 && node < b.mesh.num_nodes(), "ale::Model::PinNode", "node", node, "is out of range");
   for (int k = 0; k < 3; ++k) SetKind(b.offset + b.mesh.node_coordinate(node, k), CoordinateKind::kFixed);
 }
@@ -134,6 +159,20 @@ void Model::Finalize() {
   for (const auto& c : constraints_) {
     constraint_offset_.push_back(num_multipliers_);
     num_multipliers_ += c->num_equations();
+    // A constraint built on an earlier mesh (a node since removed) refers to coordinates that
+    // no longer exist or to non-finite values: refuse it here, not in the assembly.
+    if (c->max_coordinate() >= num_coordinates())
+      throw InvalidArgument("ale::Model::Finalize: constraint '" + c->name() + "' uses coordinate " +
+                            std::to_string(c->max_coordinate()) + ", the model has " +
+                            std::to_string(num_coordinates()) + " coordinates: was it built on a removed node?");
+    Eigen::VectorXd ph(c->num_equations());
+    Triplets jac;
+    c->Evaluate(q_, 0.0, ph, &jac);
+    for (const auto& tr : jac)
+      if (tr.col() < 0 || tr.col() >= num_coordinates() || tr.row() < 0 || tr.row() >= c->num_equations())
+        throw InvalidArgument("ale::Model::Finalize: constraint '" + c->name() + "' refers to coordinate " +
+                              std::to_string(tr.col()) + " (row " + std::to_string(tr.row()) + "), the model has " +
+                              std::to_string(num_coordinates()) + " coordinates: was it built on a removed node?");
   }
   for (auto& b : bodies_) {
     b->element_table.assign(b->mesh.num_elements(), nullptr);

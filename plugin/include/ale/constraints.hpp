@@ -24,6 +24,7 @@ class RigidPlate : public Constraint {
 
   int num_equations() const override { return 9 * static_cast<int>(nodes_.size()) + 6; }
   std::string name() const override { return "rigid_plate"; }
+  int max_coordinate() const override;
   void Evaluate(const Eigen::VectorXd& q, double t, Eigen::Ref<Eigen::VectorXd> phi, Triplets* jac) const override;
   void AddMultiplierHessian(const Eigen::VectorXd& q, const Eigen::Ref<const Eigen::VectorXd>& lambda, double scale,
                             Triplets* H) const override;

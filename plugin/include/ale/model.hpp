@@ -44,6 +44,9 @@ class Constraint {
   virtual ~Constraint() = default;
   virtual int num_equations() const = 0;
   virtual std::string name() const = 0;
+  /// The highest global coordinate the constraint reads (−1: not known). Finalize refuses a
+  /// constraint whose coordinates no longer exist (built on a node since removed).
+  virtual int max_coordinate() const { return -1; }
   /// Φ into phi; Jacobian entries (equation row, global coordinate, value) appended to jac if non-null.
   virtual void Evaluate(const Eigen::VectorXd& q, double t, Eigen::Ref<Eigen::VectorXd> phi, Triplets* jac) const = 0;
   /// Appends scale · ∂(Φ_qᵀ λ)/∂q (only nonlinear constraints have one).
