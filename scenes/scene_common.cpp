@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "ale/linear_solver.hpp"
+#include "run_output.hpp"
 
 namespace ale::scenes {
 
@@ -185,6 +186,15 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
   return r;
 }
 
+long StepCount(double t_end, double dt) {
+  const double n = t_end / dt;
+  if (!(n <= 1e9)) {
+    throw ParameterError("parameters 't_end' = " + FormatReal(t_end) + ", 'dt' = " + FormatReal(dt) + " ask for " +
+                         FormatReal(std::round(n)) + " steps (at most 1e9): increase dt or shorten t_end [s]");
+  }
+  return std::max(1L, std::lround(n));
+}
+
 void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
                  const std::vector<std::string>& names, const std::function<void(double t)>& before_step,
                  EnergyLedger* ledger) {
@@ -204,7 +214,7 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
   rec.Row(Row(0.0, sensors()));
   if (rec.WantsFrame(0.0)) rec.Frame(0.0, FrameSource::AllBodies(m));
   const double dt = p.real("dt"), t_end = p.real("t_end");
-  const long nsteps = std::max(1L, std::lround(t_end / dt));
+  const long nsteps = StepCount(t_end, dt);
   const int every = p.integer("output_every");
   for (long k = 1; k <= nsteps; ++k) {
     if (rec.StopRequested()) return;

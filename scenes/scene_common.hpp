@@ -68,6 +68,10 @@ inline std::vector<std::string> EnergyNames() { return {"E_kin", "E_strain", "E_
 StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
                         const std::vector<std::string>& names);
 
+/// Number of steps of size ≈ dt to t_end (≥ 1); throws ParameterError naming dt and t_end when
+/// it exceeds 1e9 (a run that could not finish, and a count that would overflow).
+long StepCount(double t_end, double dt);
+
 /// Generalized-α run from t = 0 to t_end with recording every `output_every` steps.
 void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
                  const std::vector<std::string>& names, const std::function<void(double t)>& before_step = {},

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -239,6 +240,105 @@ TEST_F(SceneCli, RunBadCommandLines) {
   EXPECT_EQ(Run({"run"}).status, 2);
   EXPECT_EQ(Run({"list", "extra"}).status, 2);
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+
+// Every parameter of every scene: a malformed or out-of-range value is refused (ParameterError,
+// which the runner turns into exit status 2) by a message that names the parameter and the
+// value. In process over the registry (fast); the CLI path is checked once per type below.
+std::vector<std::string> BadValues(const ale::scenes::ParamSpec& p) {
+  using T = ale::scenes::ParamSpec::Type;
+  std::vector<std::string> bad;
+  switch (p.type) {
+    case T::kReal: bad = {"abc", "1.2.3", "nan", "", "1e400", "0x", "1e", "--1"}; break;
+    case T::kInt: bad = {"1.5", "x", "99999999999999999999", "", "1e3", "+"}; break;
+    case T::kVec3: bad = {"1,2", "1,2,3,4", "a,b,c", "1,,2", "inf,0,0", ",,"}; break;
+    case T::kBool: bad = {"maybe", "2", ""}; break;
+    case T::kChoice: bad = {"no_such_choice", ""}; break;
+  }
+  if ((p.type == T::kReal || p.type == T::kInt) && p.min > -1e300) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", p.min - std::max(1.0, std::fabs(p.min)));
+    if (p.type == T::kInt) std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(p.min) - 1);
+    bad.push_back(buf);
+  }
+  return bad;
+}
+
+TEST(SceneParamsAudit, EveryParameterRejectsBadValues) {
+  int checked = 0;
+  for (const auto& sc : ale::scenes::MakeAllScenes()) {
+    const auto specs = sc->params();
+    for (const auto& p : specs) {
+      for (const auto& v : BadValues(p)) {
+        try {
+          ale::scenes::ParamSet ps(specs, {{p.name, v}});
+          ADD_FAILURE() << sc->name() << " " << p.name << "='" << v << "' accepted";
+        } catch (const ale::scenes::ParameterError& e) {
+          const std::string msg = e.what();
+          EXPECT_TRUE(Contains(msg, "'" + p.name + "'")) << sc->name() << ": " << msg;
+          EXPECT_TRUE(Contains(msg, "'" + v + "'")) << sc->name() << ": " << msg;
+        }
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST_F(SceneCli, BadValueOfEachTypeExitsWithStatusTwo) {
+  const std::map<std::string, std::string> bad = {
+      {"real", "1.2.3"}, {"int", "1.5"}, {"vec3", "1,2"}, {"bool", "maybe"}, {"choice", "no_such_choice"}};
+  for (const auto& [type, v] : bad) {
+    std::string scene;
+    json p;
+    if (!FindParam(type, scene, p)) continue;
+    const std::string name = p["name"];
+    const Result r = Run({"run", scene, "--set", name + "=" + v, "--out", "o"});
+    EXPECT_EQ(r.status, 2) << scene << " " << name << "=" << v << ": " << r.err;
+    EXPECT_TRUE(Contains(r.err, "'" + name + "'")) << r.err;
+    EXPECT_TRUE(Contains(r.err, "'" + v + "'")) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+// Combinations that are admissible one by one but not together: exit status 2, the summary
+// records the failure, the message names the parameters and their values.
+TEST_F(SceneCli, InconsistentParameterCombinations) {
+  struct Case {
+    std::vector<std::string> args;
+    std::vector<std::string> words;
+  };
+  const std::vector<Case> cases = {
+      {{"deploy", "--set", "L_min=0.5"}, {"L_min", "nominal", "L_max", "0.5"}},         // split undone by a merge
+      {{"deploy", "--set", "nominal=0.95"}, {"nominal", "0.95"}},                          // nominal > L_max
+      {{"deploy", "--set", "elements=10"}, {"L_start", "elements", "0.18"}},              // merged at once
+      {{"retract", "--set", "elements=4"}, {"L_start", "elements", "0.75"}},              // merge split at once
+      {{"retract", "--set", "L_start=0.8", "--set", "elements=2"}, {"L_start", "0.8"}},   // nothing to retract
+      {{"deploy", "--set", "L_start=4"}, {"L_start", "L_total", "4"}},
+      {{"pendulum", "--set", "dt=1e-12", "--set", "t_end=1e4"}, {"dt", "t_end", "1e-12"}},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> args{"run"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    args.insert(args.end(), {"--out", "o"});
+    const Result r = Run(args);
+    EXPECT_EQ(r.status, 2) << c.args[0] << " " << c.args[2] << ": " << r.err;
+    for (const auto& w : c.words) EXPECT_TRUE(Contains(r.err, w)) << "'" << w << "' missing: " << r.err;
+    const json sum = json::parse(std::ifstream(dir_ / "o" / "summary.json"));
+    EXPECT_EQ(sum["status"], "failed");
+    EXPECT_FALSE(std::string(sum["message"]).empty());
+  }
+}
+
+// Poisson's ratio at the incompressible limit and dt = 0 are refused by the range checks.
+TEST_F(SceneCli, PoissonRatioAndTimeStepLimits) {
+  for (const std::string bad : {"nu=0.5", "nu=-1", "dt=0", "dt=-1e-3", "E=0", "rho=-1", "thickness=0"}) {
+    const Result r = Run({"run", "deploy", "--set", bad, "--out", "o"});
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_TRUE(Contains(r.err, "'" + bad.substr(0, bad.find('=')) + "'")) << r.err;
+    EXPECT_TRUE(Contains(r.err, "'" + bad.substr(bad.find('=') + 1) + "'")) << r.err;
+  }
 }
 
 }  // namespace
