@@ -22,6 +22,7 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(ALE_NATIVE      "Compile the plugin library with -march=native" ON)
 option(ALE_BUILD_TESTS "Build the GoogleTest suite"                    ON)
 option(ALE_BUILD_BENCH "Build the Google Benchmark executables"        ON)
+option(ALE_BUILD_FUZZ  "Build the libFuzzer targets (clang) and their ctest label 'fuzz'" OFF)
 
 set(ALE_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "Shared peer directory (reference data lives in <dir>/reference)")
@@ -93,6 +94,9 @@ endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/CMakeLists.txt)
   add_subdirectory(scenes)
+endif()
+if(ALE_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
