@@ -7,6 +7,8 @@
 // slopes free as at a clamp) while its material coordinate is prescribed,
 // h_hub(t) = L0 ± v t, so material flows through it. Every other layer is a material layer
 // (fixed h). The beam leaves the hub along +X; its thin side is Z; transverse motion along Z.
+// With `hub_omega` != 0 the exit layer is not fixed but held in a frame rotating about +Z through
+// the exit centre (ale::ExitFrame, HoldLayerInFrame), so the beam sweeps the XY plane.
 //
 // Boundary elements (seed §3, Fig. 2; notes §8): when the element at the hub grows past L_max it
 // is split at h_prev + `nominal`, leaving an interior element of the nominal length and a short
@@ -20,6 +22,7 @@
 
 #include <Eigen/Dense>
 
+#include "ale/exit_frame.hpp"
 #include "ale/generalized_alpha.hpp"
 #include "ale/quadrature.hpp"
 #include "ale/shape_functions.hpp"
@@ -39,6 +42,8 @@ struct DeployConfig {
   double L0 = 1.8;      // outside the hub at t = 0
   double speed = 0.1;   // > 0 deploy, < 0 retract [m/s]
   double L_max = 0.9, L_min = 0.3, nominal = 0.6;
+  double hub_omega = 0.0;    // hub rate about +Z through the exit centre [rad/s]; 0: fixed hub
+  double hub_spin_up = 0.0;  // time to ramp the hub rate up from 0 [s]; 0: full rate at t = 0
 };
 
 class MovingBeam {
@@ -49,6 +54,8 @@ class MovingBeam {
   const std::vector<double>& layers() const { return layers_; }
   int hub_layer() const { return static_cast<int>(layers_.size()) - 1; }
   double HubH(double t) const { return c_.L0 + c_.speed * t; }
+  /// The exit frame: pose I at t = 0 (the exit centre at the origin), turning about +Z.
+  ExitFrame HubFrame() const { return ExitFrame::Rotating(Vec3::Zero(), Vec3::UnitZ(), c_.hub_omega, c_.hub_spin_up); }
 
   /// Builds a fresh model with these layers (reference configuration, at rest).
   void Build(std::vector<double> layers) {
@@ -70,8 +77,12 @@ class MovingBeam {
     bo.element = c_.element;
     model_->AddBody(ms, bo);
     const BoxMesh& mesh = model_->mesh(0);
-    for (int n : mesh.LayerNodes(hub_layer()))
-      for (int k = 0; k < 9; ++k) model_->SetKind(mesh.node_coordinate(n, k), CoordinateKind::kFixed);
+    if (c_.hub_omega == 0.0) {  // fixed hub
+      for (int n : mesh.LayerNodes(hub_layer()))
+        for (int k = 0; k < 9; ++k) model_->SetKind(mesh.node_coordinate(n, k), CoordinateKind::kFixed);
+    } else {  // rotating hub: the reference exit layer is the layer's pose in the frame
+      HoldLayerInFrame(*model_, 0, hub_layer(), HubFrame(), 0.0);
+    }
     const double L0 = c_.L0, v = c_.speed;
     model_->Prescribe(mesh.layer_coordinate(hub_layer()), [L0, v](double t, double* q, double* qd, double* qdd) {
       *q = L0 + v * t;
@@ -221,6 +232,14 @@ class MovingBeamScene : public Scene {
         ElasticPathParam(),
         LinearSolverParam(),
         ReuseTangentParam(),
+        RealParam("hub_omega", "0", "rad/s",
+                  "rate of the hub's rotation about +Z through the exit centre (the beam sweeps the XY plane, "
+                  "bends along Z); 0: fixed hub",
+                  -1e4, 1e4),
+        RealParam("hub_spin_up", "0", "s",
+                  "time over which the hub rate ramps smoothly from 0 to hub_omega; 0: hub_omega from t = 0 "
+                  "(the beam starts with the rigid rotation v = omega x r)",
+                  0, 1e6),
     };
     return p;
   }
@@ -236,6 +255,8 @@ class MovingBeamScene : public Scene {
     c.L_max = p.real("L_max");
     c.L_min = p.real("L_min");
     c.nominal = p.real("nominal");
+    c.hub_omega = p.real("hub_omega");
+    c.hub_spin_up = p.real("hub_spin_up");
     const double L_total = p.real("L_total");
     if (c.L0 > L_total)
       throw ParameterError("parameter 'L_start' = " + FormatReal(c.L0) + " exceeds 'L_total' = " + FormatReal(L_total) +
@@ -272,7 +293,9 @@ class MovingBeamScene : public Scene {
     const double P_theory = 3.0 * c.mat.E * I * delta0 / (c.L0 * c.L0 * c.L0);
     double P = P_theory;
     for (int pass = 0; pass < 2 && delta0 != 0.0; ++pass) {
-      MovingBeam pre(c, layers);
+      DeployConfig c_static = c;  // the pre-load is static: hub at rest in its t = 0 pose
+      c_static.hub_omega = 0.0;
+      MovingBeam pre(c_static, layers);
       Model& pm = pre.model();
       pm.AddLoad(std::make_unique<PointForce>(pm, 0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0), Vec3(0, 0, -P)));
       pm.Finalize();
@@ -296,6 +319,17 @@ class MovingBeamScene : public Scene {
           const Vec3 rh = m.q().segment<3>(mesh.node_coordinate(n, 9));
           m.upd_v().segment<3>(mesh.node_coordinate(n, 0)) = -c.speed * rh.normalized();
         }
+      if (c.hub_omega != 0.0) {
+        // Rotating hub: plus the rigid rotation at the hub's initial rate, r' += w x r and
+        // r,k' = w x r,k, on every coordinate the exit layer does not prescribe.
+        const Vec3 w = beam.HubFrame().At(0.0).omega;
+        for (int l = 0; l <= beam.hub_layer(); ++l)
+          for (int n : mesh.LayerNodes(l))
+            for (int k = (l == beam.hub_layer() ? 3 : 0); k < 4; ++k) {
+              const int i = mesh.node_coordinate(n, 3 * k);
+              m.upd_v().segment<3>(i) += w.cross(Vec3(m.q().segment<3>(i)));
+            }
+      }
       m.Finalize();
     }
     GeneralizedAlphaOptions go;
