@@ -3,10 +3,12 @@
 // are discovered from `list` and `describe`, never hard-coded.  No scene is run to completion.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -338,6 +340,55 @@ TEST_F(SceneCli, PoissonRatioAndTimeStepLimits) {
     EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
     EXPECT_TRUE(Contains(r.err, "'" + bad.substr(0, bad.find('=')) + "'")) << r.err;
     EXPECT_TRUE(Contains(r.err, "'" + bad.substr(bad.find('=') + 1) + "'")) << r.err;
+  }
+}
+
+
+// Nothing lost: a run stopped by SIGTERM (or SIGINT) part-way exits with 130, leaves a valid
+// summary.json with status "interrupted", and a history.csv whose every line is a complete
+// row (flushed row by row), as many as the summary counts.
+TEST_F(SceneCli, InterruptKeepsCompleteHistoryAndValidSummary) {
+  for (int sig : {SIGTERM, SIGINT}) {
+    const fs::path out = dir_ / ("o" + std::to_string(sig));
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int devnull = ::open("/dev/null", O_RDWR);
+      ::dup2(devnull, 0), ::dup2(devnull, 1), ::dup2(devnull, 2);
+      const std::string o = out.string();
+      ::execl(ALE_SCENE_BIN, ALE_SCENE_BIN, "run", "pendulum", "--set", "t_end=1000", "--set", "output_every=1",
+              "--out", o.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // Wait (up to 60 s) for a few rows, then stop it.
+    const fs::path hist = out / "history.csv";
+    for (int i = 0; i < 6000; ++i) {
+      std::ifstream in(hist);
+      int lines = 0;
+      for (std::string l; std::getline(in, l);) ++lines;
+      if (lines >= 5) break;
+      ::usleep(10000);
+    }
+    ::kill(pid, sig);
+    int raw = 0;
+    ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
+    ASSERT_TRUE(WIFEXITED(raw)) << "killed by signal " << (WIFSIGNALED(raw) ? WTERMSIG(raw) : 0);
+    EXPECT_EQ(WEXITSTATUS(raw), 130);
+    const json sum = json::parse(std::ifstream(out / "summary.json"));
+    EXPECT_EQ(sum["status"], "interrupted");
+    EXPECT_FALSE(fs::exists(out / "summary.json.tmp"));
+    std::ifstream in(hist);
+    std::string header;
+    ASSERT_TRUE(std::getline(in, header));
+    const auto cols = std::count(header.begin(), header.end(), ',') + 1;
+    long rows = 0;
+    for (std::string l; std::getline(in, l); ++rows) {
+      EXPECT_EQ(std::count(l.begin(), l.end(), ',') + 1, cols) << "row " << rows << ": " << l;
+      EXPECT_NO_THROW(std::stod(l.substr(0, l.find(','))));
+    }
+    EXPECT_GE(rows, 4);
+    EXPECT_EQ(sum["history_rows"].get<long>(), rows);
+    EXPECT_LT(sum["final"]["t"].get<double>(), 1000.0);
   }
 }
 
