@@ -101,3 +101,28 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
 endif()
+
+# ---------------------------------------------------------------------------
+# Install and CMake package: `cmake --install build --prefix P` gives P/lib/cmake/ale_ancf, so a
+# user's project can do find_package(ale_ancf) and link ale::plugin (element, assembly,
+# solvers) or ale::engine_bridge (the Simbody subsystem, couplings and stepper).
+# ---------------------------------------------------------------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(ale_plugin PROPERTIES EXPORT_NAME plugin)
+set_target_properties(ale_engine_bridge PROPERTIES EXPORT_NAME engine_bridge)
+target_include_directories(ale_plugin PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(ale_engine_bridge PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+install(TARGETS ale_plugin ale_engine_bridge EXPORT ale_ancfTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY plugin/include/ engine_bridge/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(ALE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ale_ancf)
+install(EXPORT ale_ancfTargets NAMESPACE ale:: DESTINATION ${ALE_CMAKE_DIR})
+configure_package_config_file(cmake/ale_ancfConfig.cmake.in ${CMAKE_BINARY_DIR}/ale_ancfConfig.cmake
+                              INSTALL_DESTINATION ${ALE_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/ale_ancfConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/ale_ancfConfig.cmake ${CMAKE_BINARY_DIR}/ale_ancfConfigVersion.cmake
+              cmake/AleSuiteSparse.cmake
+        DESTINATION ${ALE_CMAKE_DIR})

@@ -7,7 +7,7 @@ endif()
 
 add_library(ale_plugin STATIC ${ALE_PLUGIN_SOURCES})
 add_library(ale::plugin ALIAS ale_plugin)
-target_include_directories(ale_plugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(ale_plugin PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(ale_plugin PUBLIC Eigen3::Eigen ale::suitesparse)
 target_compile_features(ale_plugin PUBLIC cxx_std_17)
 set_target_properties(ale_plugin PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -59,3 +59,9 @@ foreach(_src IN LISTS ALE_TEST_SOURCES)
       PROPERTIES LABELS stress)
   endif()
 endforeach()
+
+# The installed CMake package works for a user's own project: install into a scratch prefix,
+# build examples/spinning_beam against it out of tree and run it (label "install").
+add_test(NAME Install.OutOfTreeExample
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_install.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(Install.OutOfTreeExample PROPERTIES LABELS install TIMEOUT ${ALE_TEST_TIMEOUT})

@@ -340,6 +340,10 @@ void CoupledDae::Evaluate(double t, const Eigen::VectorXd& z, const Eigen::Vecto
       for (SparseMatrix::InnerIterator it(Af_, c); it; ++it) af_map_[k++] = FindSlot(P, remap(it.row()), remap(it.col()));
     extra_slots_.resize(extra_.size());
     for (size_t i = 0; i < extra_.size(); ++i) extra_slots_[i] = FindSlot(P, extra_[i].row(), extra_[i].col());
+    for (int slot : af_map_)
+      if (slot < 0) throw ComputationError("ale::bridge::CoupledDae: internal error: model entry missing from the pattern");
+    for (int slot : extra_slots_)
+      if (slot < 0) throw ComputationError("ale::bridge::CoupledDae: internal error: coupling entry missing from the pattern");
     *A = P;
     have_pattern_ = true;
     model_pattern_ = mod.pattern_version();

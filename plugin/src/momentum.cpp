@@ -1,5 +1,7 @@
 #include "ale/momentum.hpp"
 
+#include <Eigen/Geometry>
+
 #include "ale/quadrature.hpp"
 
 namespace ale {

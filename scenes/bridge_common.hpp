@@ -1,0 +1,51 @@
+// Shared pieces of the Simbody-bridge scenes: beam set-up, initial conditions, energies of the
+// coupled system, the time loop with recording and frames, and Simbody decorations as render
+// primitives.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "SimTKsimbody.h"
+#include "ale/bridge/flexible_body_subsystem.hpp"
+#include "ale/bridge/generalized_alpha_stepper.hpp"
+#include "scene.hpp"
+
+namespace ale::scenes {
+
+struct BeamSpec {
+  double length = 1, width = 0.1, height = 0.1;
+  int elements = 4;
+  Material material;
+  Vec3 root = Vec3::Zero();  ///< centroid of the root face (layer 0); the beam runs along +X
+};
+/// From the parameters length, width, height, E, nu, rho, elements.
+BeamSpec BeamSpecFrom(const ParamSet& p);
+/// Adds the beam (width along Y, height along Z) to the model; returns its body index.
+int AddBeamAlongX(Model& model, const BeamSpec& b, const ElementOptions& eo);
+/// Bends a beam added by AddBeamAlongX (still in its reference configuration) into the static
+/// equilibrium of the same beam clamped at its root under the tip force F_y = 3 EI δ / L³ (the
+/// force that gives tip deflection δ by linear theory; EI about Z, width along Y).
+void PreloadChordwise(Model* model, int body, const BeamSpec& b, const ElementOptions& eo, double delta);
+/// Velocities of a rigid rotation ω about the origin: every nodal vector coordinate gets ω × (it).
+void SetRigidRotationVelocity(Model* model, int body, const Vec3& omega);
+
+bridge::StepperOptions StepperOptionsFrom(const ParamSet& p);
+
+/// E_kin, E_strain, E_grav, E_total, E_damp of the coupled system (rigid kinetic and potential
+/// energies from Simbody, flexible ones from the model; E_damp = 0: these scenes have no damping).
+std::vector<double> CoupledEnergyValues(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
+                                        const SimTK::State& s);
+
+/// The rigid bodies' decorations at the poses of `s` as render primitives.
+std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s);
+
+/// Steps from the stepper's time to t_end in steps of dt, with a row every output_every steps,
+/// frames when the recorder wants them, step-cut events and interrupt checks. Records the largest
+/// coupling violation (summary: max_coupling_error_m, max_coupling_slope_error).
+void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
+                bridge::GeneralizedAlphaStepper& stepper, const ParamSet& p, Recorder& rec,
+                const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names);
+
+}  // namespace ale::scenes
