@@ -18,3 +18,9 @@ if(ALE_NATIVE AND ALE_HAVE_MARCH_NATIVE)
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/bench_peak.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bench_element.cpp
                               PROPERTIES COMPILE_OPTIONS "-march=native")
 endif()
+
+# bench_render runs the deploy scene in-process and renders its state (render + PNG frames/s).
+# ale_scenes is defined later (scenes/ is added after bench/); the name resolves at generate time.
+if(TARGET bench_render)
+  target_link_libraries(bench_render PRIVATE ale_scenes)
+endif()

@@ -3,6 +3,8 @@
 #   helix    (seed example 4.1, 100 elements, 1000 load steps) -> results/helix/
 #   pendulum (seed example 4.2, 1, 2, 4, 8 elements)           -> results/pendulum_<n>/
 #   deploy, retract (seed example 4.3, boundary elements)       -> results/deploy/, results/retract/
+#   deploy is rendered headless: results/deploy/frames/frame_%05d.png (25 per simulated second,
+#   1280x720, von Mises), results/deploy/deploy.mp4 (if ffmpeg is installed), deploy.pvd + vtk/
 # then writes results/report.md comparing them with the paper.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -18,7 +20,7 @@ for n in 1 2 4 8; do
   "$BIN" run pendulum --set elements=$n --set output_every=10 --out "$OUT/pendulum_$n"
 done
 echo "== deploy (seed 4.3 case 1): 1.8 m -> 3.657 m at 0.1 m/s"
-"$BIN" run deploy --out "$OUT/deploy"
+"$BIN" run deploy --render --vtk --fps 25 --size 1280x720 --field von_mises --out "$OUT/deploy"
 echo "== retract (seed 4.3 case 2): 3 m -> 0.9 m at 0.1 m/s"
 "$BIN" run retract --out "$OUT/retract"
 python3 "$ROOT/scripts/report.py" "$OUT" > "$OUT/report.md"
