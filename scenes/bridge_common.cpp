@@ -160,7 +160,8 @@ std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSu
 
 void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
                 bridge::GeneralizedAlphaStepper& stepper, const ParamSet& p, Recorder& rec,
-                const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names) {
+                const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names,
+                double t_end_arg) {
   std::vector<std::string> cols{"t"};
   cols.insert(cols.end(), names.begin(), names.end());
   rec.SetColumns(cols);
@@ -178,7 +179,7 @@ void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBody
   double max_pos = 0, max_slope = 0;
   row();
   frame();
-  const double dt = p.real("dt"), t_end = p.real("t_end"), t0 = stepper.getTime();
+  const double dt = p.real("dt"), t_end = t_end_arg >= 0 ? t_end_arg : p.real("t_end"), t0 = stepper.getTime();
   const long nsteps = std::max(1L, std::lround((t_end - t0) / dt));
   const int every = p.integer("output_every");
   for (long k = 1; k <= nsteps; ++k) {

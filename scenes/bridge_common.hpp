@@ -46,6 +46,7 @@ std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSu
 /// coupling violation (summary: max_coupling_error_m, max_coupling_slope_error).
 void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
                 bridge::GeneralizedAlphaStepper& stepper, const ParamSet& p, Recorder& rec,
-                const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names);
+                const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names,
+                double t_end = -1.0);  ///< −1: the parameter t_end
 
 }  // namespace ale::scenes

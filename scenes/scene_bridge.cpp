@@ -234,10 +234,13 @@ class FreeSpinScene : public Scene {
 
 }  // namespace
 
+std::unique_ptr<Scene> MakeHubDeployScene();  // scene_bridge_deploy.cpp
+
 std::vector<std::unique_ptr<Scene>> MakeBridgeScenes() {
   std::vector<std::unique_ptr<Scene>> v;
   v.push_back(std::make_unique<SpinUpScene>());
   v.push_back(std::make_unique<FreeSpinScene>());
+  v.push_back(MakeHubDeployScene());
   return v;
 }
 

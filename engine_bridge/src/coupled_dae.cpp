@@ -116,6 +116,16 @@ void CoupledDae::Build(const SimTK::State& s, bool keep_geometry) {
     }
   }
 
+  // Is q̇ = u (pins, sliders, ...)? Then q = q_b + Δ exactly.
+  trivial_n_ = s_.getNQ() == s_.getNU();
+  if (trivial_n_) {
+    SimTK::Vector probe(nu), out;
+    for (int j = 0; j < nu; ++j) probe[j] = 1.0 + j;
+    matter_.multiplyByN(s_, false, probe, out);
+    for (int j = 0; j < nu; ++j) trivial_n_ = trivial_n_ && out[j] == probe[j];
+  }
+  mid_ = s_;
+
   x_ = Eigen::VectorXd::Zero(nr_);
   ur_.resize(nr_);
   for (int k = 0; k < nr_; ++k) ur_[k] = s_.getU()[free_u_[k]];
@@ -135,6 +145,16 @@ void CoupledDae::SetRigid(double t, const Eigen::VectorXd& x, const Eigen::Vecto
   for (int k = 0; k < nr_; ++k) du[free_u_[k]] = x[k] - x_base_[k];
   matter_.multiplyByN(base_, false, du, dq);
   SimTK::Vector q = matter_.getQ(base_);
+  if (!trivial_n_) {
+    // q̇ = N(q) u is not the identity (quaternions, Euler angles): integrate it over the step by
+    // the midpoint rule, q = q_b + N(q_b + ½ N(q_b) Δ) Δ, second order like the integrator.
+    SimTK::Vector qm = q;
+    qm += 0.5 * dq;
+    matter_.updQ(mid_) = qm;
+    if (matter_.getNumQuaternionsInUse(mid_) > 0) matter_.normalizeQuaternions(mid_);
+    system_.realize(mid_, Stage::Position);
+    matter_.multiplyByN(mid_, false, du, dq);
+  }
   q += dq;
   matter_.updQ(s_) = q;
   if (matter_.getNumQuaternionsInUse(s_) > 0) matter_.normalizeQuaternions(s_);

@@ -7,9 +7,10 @@
 //   r_r = M u̇ + Gᵀλ_s + f_inertial − f_applied − (coupling forces from λ_c),
 // its mass matrix from calcM, the rest of its iteration matrix (∂r_r/∂u, ∂r_r/∂x: gyroscopic,
 // gravity, spring and constraint-Hessian terms) by central differences over the n_r free
-// mobilities. The rigid "coordinate" unknowns x live in u-space: q = q_b + N(q_b)(x − x_b) about
-// the last accepted state b (exact for mobilizers with q̇ = u such as pins and sliders; first
-// order in the step for rotations parametrised otherwise, then quaternions are renormalised).
+// mobilities. The rigid "coordinate" unknowns x live in u-space: q = q_b + N(q_m)(x − x_b) about
+// the last accepted state b (exact for mobilizers with q̇ = u such as pins and sliders; for
+// rotations parametrised otherwise N is taken at the midpoint q_m = q_b + ½N(q_b)(x − x_b), which
+// is second order in the step like the integrator; quaternions are then renormalised).
 // Mobilities with prescribed motion (Simbody Motion at Position level, or locks) are not
 // unknowns: their q, u come from System::prescribe and their u̇ from an Acceleration-stage
 // realization at the same time.
@@ -82,7 +83,8 @@ class CoupledDae : public DaeSystem {
   const SimTK::MultibodySystem& system_;
   const SimTK::SimbodyMatterSubsystem& matter_;
   FlexibleBodySubsystem& flex_;
-  SimTK::State s_, base_;
+  SimTK::State s_, base_, mid_;
+  bool trivial_n_ = true;
   std::vector<int> free_u_, prescribed_u_, u_to_free_;
   std::vector<Tie> ties_;
   int nf_ = 0, nr_ = 0, mf_ = 0, ms_ = 0, mc_ = 0;

@@ -1,0 +1,252 @@
+// hub_deploy (issue 5): the first stage of a spinning deployment — a beam deploys at a prescribed
+// speed through an exit guide on a Simbody hub that rotates about +Z, either driven (a smooth
+// spin-up law to hub_omega, a Simbody Motion) or free on its pin (started at hub_omega; the hub
+// slows down as mass moves out, with the angular momentum about the pin conserved). Boundary
+// elements are split at L_max as in `deploy` (seed §3), through the stepper's event hook.
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "SimTKsimbody.h"
+#include "ale/bridge/flexible_body_subsystem.hpp"
+#include "ale/bridge/generalized_alpha_stepper.hpp"
+#include "ale/momentum.hpp"
+#include "ale/remesh.hpp"
+#include "bridge_common.hpp"
+#include "run_output.hpp"
+#include "scene_common.hpp"
+
+namespace ale::scenes {
+namespace {
+
+struct HubDeployConfig {
+  double width = 0.154, thickness = 0.00952;
+  Material mat;
+  ElementOptions element;
+  double L0 = 1.8, speed = 0.1, L_max = 0.9, nominal = 0.6;
+};
+
+/// The beam outside the hub: tip (h = 0) at x = layers.back(), hub layer (the last) at the origin;
+/// width along Z, thickness along Y (in the plane of rotation). The hub layer's h is prescribed
+/// L0 + v t; its nodes are held by the exit-guide coupling (not fixed in the model).
+std::unique_ptr<Model> BuildBeam(const HubDeployConfig& c, const std::vector<double>& layers) {
+  auto m = std::make_unique<Model>();
+  BoxMeshSpec ms;
+  ms.width = c.width;
+  ms.height = c.thickness;
+  ms.elements = static_cast<int>(layers.size()) - 1;
+  ms.h0 = 0.0;
+  ms.length = layers.back();
+  ms.layer_h = layers;
+  ms.placement.origin = Vec3(layers.back(), 0, 0);
+  ms.placement.R.col(0) = Vec3::UnitZ();
+  ms.placement.R.col(1) = Vec3::UnitY();
+  ms.placement.R.col(2) = -Vec3::UnitX();
+  BodyOptions bo;
+  bo.material = c.mat;
+  bo.element = c.element;
+  m->AddBody(ms, bo);
+  const double L0 = c.L0, v = c.speed;
+  m->Prescribe(m->mesh(0).layer_coordinate(m->mesh(0).num_layers() - 1), [L0, v](double t, double* q, double* qd, double* qdd) {
+    *q = L0 + v * t;
+    *qd = v;
+    *qdd = 0.0;
+  });
+  return m;
+}
+
+std::vector<double> CurrentLayers(const Model& m) {
+  std::vector<double> h(m.mesh(0).num_layers());
+  for (int l = 0; l < m.mesh(0).num_layers(); ++l) h[l] = m.q()[m.mesh(0).layer_coordinate(l)];
+  return h;
+}
+
+/// Smooth spin-up to Ω in T (θ̇ = Ω(t − T sin(2πt/T)/2π)/T, as in spinup), or constant Ω from 0.
+class RateMotion : public SimTK::Motion::Custom::Implementation {
+ public:
+  RateMotion(double omega, double T) : omega_(omega), T_(T) {}
+  Implementation* clone() const override { return new RateMotion(*this); }
+  SimTK::Motion::Level getLevel(const SimTK::State&) const override { return SimTK::Motion::Position; }
+  void calcPrescribedPosition(const SimTK::State& s, int, SimTK::Real* q) const override { Eval(s.getTime(), q, 0); }
+  void calcPrescribedPositionDot(const SimTK::State& s, int, SimTK::Real* q) const override { Eval(s.getTime(), q, 1); }
+  void calcPrescribedPositionDotDot(const SimTK::State& s, int, SimTK::Real* q) const override { Eval(s.getTime(), q, 2); }
+
+ private:
+  void Eval(double t, double* out, int k) const {
+    if (T_ <= 0.0 || t >= T_) {
+      const double t0 = T_ > 0 ? T_ / 2 : 0.0;
+      *out = k == 0 ? omega_ * (t - t0) : k == 1 ? omega_ : 0.0;
+      return;
+    }
+    const double w = 2 * M_PI / T_;
+    *out = k == 0 ? omega_ / T_ * (t * t / 2 + (std::cos(w * t) - 1) / (w * w))
+           : k == 1 ? omega_ / T_ * (t - std::sin(w * t) / w)
+                    : omega_ / T_ * (1 - std::cos(w * t));
+  }
+  double omega_, T_;
+};
+
+class HubDeployScene : public Scene {
+ public:
+  std::string name() const override { return "hub_deploy"; }
+  std::string summary() const override {
+    return "beam deploying at a prescribed speed through an exit guide on a Simbody hub spinning about +Z (driven or "
+           "free); boundary elements split at L_max";
+  }
+  std::vector<ParamSpec> params() const override {
+    ParamSpec mode;
+    mode.name = "hub_mode";
+    mode.type = ParamSpec::Type::kChoice;
+    mode.default_value = "free";
+    mode.choices = {"free", "driven"};
+    mode.unit = "-";
+    mode.meaning = "free: the hub turns freely on its pin, started at hub_omega; driven: the hub angle is prescribed "
+                   "(smooth spin-up from rest to hub_omega over hub_spin_up, then constant)";
+    return {
+        mode,
+        RealParam("hub_omega", "1", "rad/s", "hub rate: initial (free) or final (driven)", -1e3, 1e3),
+        RealParam("hub_spin_up", "2", "s", "driven: spin-up time (0: constant rate from t = 0)", 0, 1e6),
+        RealParam("hub_inertia", "5", "kg m^2", "hub moment of inertia about the pin", 0, 1e9, true),
+        RealParam("speed", "0.1", "m/s", "deployment speed", 0, 100, true),
+        RealParam("L_total", "3.657", "m", "total length of the beam (hub side included)", 0, 1e3, true),
+        RealParam("L_start", "1.8", "m", "length outside the hub at t = 0", 0, 1e3, true),
+        RealParam("L_max", "0.9", "m", "a boundary element longer than this is split", 0, 1e3, true),
+        RealParam("nominal", "0.6", "m", "length of the interior element a split leaves behind", 0, 1e3, true),
+        RealParam("width", "0.154", "m", "section side along the pin axis Z", 0, 10, true),
+        RealParam("thickness", "0.00952", "m", "section side in the plane of rotation (Y at t = 0)", 0, 10, true),
+        RealParam("E", "6.8335e10", "Pa", "Young's modulus", 0, 1e15, true),
+        RealParam("nu", "0", "-", "Poisson's ratio", -0.999999, 0.499999),
+        RealParam("rho", "2738.6", "kg/m^3", "density", 0, 1e6, true),
+        ElementsParam(3, 1, 1000),
+        DtParam("5e-3"),
+        RealParam("t_end", "0", "s", "end time; 0: until the whole beam is out", 0, 1e6),
+        RhoInfParam("0.8"),
+        OutputEveryParam(10),
+        QuadratureParam(),
+        ElasticPathParam(),
+        LinearSolverParam(),
+        ReuseTangentParam(),
+    };
+  }
+
+  void Run(const ParamSet& p, Recorder& rec) override {
+    HubDeployConfig c;
+    c.width = p.real("width");
+    c.thickness = p.real("thickness");
+    c.mat = Material{p.real("E"), p.real("nu"), p.real("rho")};
+    c.element = ElementOptionsFrom(p);
+    c.L0 = p.real("L_start");
+    c.speed = p.real("speed");
+    c.L_max = p.real("L_max");
+    c.nominal = p.real("nominal");
+    const double L_total = p.real("L_total");
+    const int n0 = p.integer("elements");
+    if (c.L0 > L_total)
+      throw ParameterError("parameter 'L_start' = " + FormatReal(c.L0) + " exceeds 'L_total' = " + FormatReal(L_total) +
+                           " [m]");
+    if (c.nominal >= c.L_max)
+      throw ParameterError("parameters 'nominal' = " + FormatReal(c.nominal) + " and 'L_max' = " + FormatReal(c.L_max) +
+                           " must satisfy nominal < L_max (else a split leaves an element that splits again) [m]");
+    if (c.L0 / n0 > c.L_max)
+      throw ParameterError("parameters 'L_start' / 'elements' = " + FormatReal(c.L0) + " / " + std::to_string(n0) +
+                           " give elements longer than 'L_max' = " + FormatReal(c.L_max) + " [m]");
+    double t_end = p.real("t_end");
+    if (t_end == 0.0) t_end = (L_total - c.L0) / c.speed;
+
+    SimTK::MultibodySystem system;
+    SimTK::SimbodyMatterSubsystem matter(system);
+    bridge::FlexibleBodySubsystem flex(system);
+    const double J = p.real("hub_inertia"), w0 = p.real("hub_omega");
+    const bool driven = p.choice("hub_mode") == "driven";
+    SimTK::Body::Rigid hub_body(SimTK::MassProperties(1.0, SimTK::Vec3(0), SimTK::Inertia(J, J, J)));
+    hub_body.addDecoration(SimTK::Transform(SimTK::Rotation(M_PI / 2, SimTK::XAxis)),
+                           SimTK::DecorativeCylinder(0.15, 0.08).setColor(SimTK::Gray));
+    SimTK::MobilizedBody::Pin hub(matter.Ground(), SimTK::Transform(), hub_body, SimTK::Transform());
+    std::unique_ptr<SimTK::Motion::Custom> motion;
+    if (driven) motion = std::make_unique<SimTK::Motion::Custom>(hub, new RateMotion(w0, p.real("hub_spin_up")));
+
+    std::vector<double> layers(n0 + 1);
+    for (int l = 0; l <= n0; ++l) layers[l] = c.L0 * l / n0;
+    std::shared_ptr<Model> first(BuildBeam(c, layers));
+    const double w_start = driven ? (p.real("hub_spin_up") > 0 ? 0.0 : w0) : w0;
+    if (w_start != 0.0) SetRigidRotationVelocity(first.get(), 0, Vec3(0, 0, w_start));
+    flex.replaceModel(first);
+    flex.addExitGuide(0, -1, hub);
+    SimTK::State s = system.realizeTopology();
+    if (!driven) hub.setOneU(s, 0, w0);
+
+    bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
+    stepper.initialize(s);
+    const double rhoA = c.mat.rho * c.width * c.thickness;
+    double max_jump = 0, max_mass_err = 0;
+    stepper.setEventHook([&](bridge::RemeshRequest& req) {
+      const Model& m = *req.model;
+      std::vector<double> h = CurrentLayers(m);
+      const int n = static_cast<int>(h.size());
+      if (h[n - 1] - h[n - 2] <= c.L_max || h[n - 1] > L_total + 1e-12) return;
+      std::vector<double> nl = h;
+      nl.insert(nl.end() - 1, h[n - 2] + c.nominal);
+      auto next = BuildBeam(c, nl);
+      std::vector<int> src(nl.size());
+      for (int l = 0; l < n - 1; ++l) src[l] = l;
+      src[n - 1] = -1;
+      src[n] = n - 1;
+      const TransferHistory th = TransferBodyState(m, TransferHistory{req.qdd, req.a_pseudo}, 0, src, next.get());
+      next->Finalize();
+      // Same instant, same rigid state: the jump is the flexible energy's.
+      max_jump = std::max(max_jump, std::abs(next->CalcEnergies().total() - m.CalcEnergies().total()));
+      req.new_model = std::move(next);
+      req.new_qdd = th.qdd;
+      req.new_a_pseudo = th.a_pseudo;
+      Event e;
+      e.t = req.t;
+      e.kind = "insert";
+      e.n_elements = n;  // n layers → n elements after the split
+      e.detail = "boundary element of " + FormatReal(h[n - 1] - h[n - 2]) + " m split at h = " + FormatReal(h[n - 2] + c.nominal);
+      rec.AddEvent(e);
+    });
+
+    BeamSensors tip;
+    tip.width = c.width;
+    tip.height = c.thickness;
+    tip.axis0 = -Vec3::UnitX();
+    tip.d1_0 = Vec3::UnitZ();
+    const auto Lz = [&] {
+      const SimTK::SpatialVec mom = matter.calcSystemMomentumAboutGroundOrigin(stepper.getState());
+      return mom[0][2] + CalcAngularMomentum(flex.getModel(), Vec3::Zero()).z();
+    };
+    const double Lz0 = Lz();
+    double max_dL = 0;
+    const auto sensors = [&] {
+      const Model& m = flex.getModel();
+      std::vector<double> v = tip.Tip(m, 0.0);
+      const double th = hub.getOneQ(stepper.getState(), 0);
+      const double len = m.q()[m.mesh(0).layer_coordinate(m.mesh(0).num_layers() - 1)];
+      const double mass = m.BodyMass(0);
+      max_mass_err = std::max(max_mass_err, std::abs(mass - rhoA * len));
+      const double L = Lz();
+      max_dL = std::max(max_dL, std::abs(L - Lz0));
+      for (double x : {th, hub.getOneU(stepper.getState(), 0), -std::sin(th) * v[0] + std::cos(th) * v[1], len,
+                       double(m.mesh(0).num_elements()), mass, L})
+        v.push_back(x);
+      for (double x : CoupledEnergyValues(system, flex, stepper.getState())) v.push_back(x);
+      v.push_back(stepper.getCouplingPositionError());
+      return v;
+    };
+    std::vector<std::string> names = BeamSensors::TipNames();
+    for (const char* n : {"hub_angle", "hub_rate", "tip_chordwise", "length", "n_elements", "mass", "Lz"}) names.push_back(n);
+    for (const auto& n : EnergyNames()) names.push_back(n);
+    names.push_back("coupling_error");
+    RunCoupled(system, flex, stepper, p, rec, sensors, names, t_end);
+    rec.SetResult("Lz0", Lz0);
+    rec.SetResult("max_Lz_drift_rel", max_dL / std::max(std::abs(Lz0), 1e-300));
+    rec.SetResult("max_remesh_energy_jump_J", max_jump);
+    rec.SetResult("max_mass_error_kg", max_mass_err);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Scene> MakeHubDeployScene() { return std::make_unique<HubDeployScene>(); }
+
+}  // namespace ale::scenes
