@@ -24,7 +24,7 @@ struct CameraSpec {
   enum class Preset { kFit, kFixed, kFollow };
   Preset preset = Preset::kFit;
   Vec3f eye{0, -5, 0}, target{0, 0, 0};
-  Vec3f direction{-0.35f, 1.0f, -0.45f};  ///< view direction (from the eye toward the scene)
+  Vec3f direction{-0.3f, 0.7f, -0.65f};  ///< view direction (from the eye toward the scene)
   Vec3f up{0, 0, 1};
   float fov_y_deg = 35;
   float margin = 1.1f;  ///< fit: bounding-sphere radius × margin fills the view
