@@ -5,10 +5,13 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "run_output.hpp"
 #include "scene.hpp"
@@ -27,12 +30,17 @@ const char kUsage[] =
     "       ale_scene run SCENE [--set NAME=VALUE]... [--out DIR]\n"
     "                 [--render] [--fps N] [--size WxH] [--field NAME] [--vtk] [--resolution N]\n"
     "                 [--camera fit|fixed|follow] [--eye X,Y,Z] [--target X,Y,Z] [--view X,Y,Z]\n"
+    "       ale_scene resume DIR\n"
     "       ale_scene --help\n"
     "\n"
     "commands:\n"
     "  list      print the scenes, one line each: NAME  SUMMARY\n"
     "  describe  print the parameters of SCENE (type, default, unit, meaning, range) as JSON\n"
     "  run       run SCENE; writes DIR/history.csv and DIR/summary.json (default DIR: out/SCENE)\n"
+    "  resume    continue the run in DIR from its last checkpoint (DIR/checkpoint.bin, written every\n"
+    "            checkpoint_every seconds of simulated time and when a run is interrupted): history.csv\n"
+    "            is cut back to the checkpoint and continued, the summary's counters continue; the\n"
+    "            results equal those of an uninterrupted run. Time-stepping scenes only (others: status 2)\n"
     "\n"
     "options of run:\n"
     "  --set NAME=VALUE  override a parameter (repeatable; the last one of a name wins)\n"
@@ -52,7 +60,8 @@ const char kUsage[] =
     "  --eye X,Y,Z, --target X,Y,Z   fixed camera [m];  --view X,Y,Z   view direction of fit/follow\n"
     "  Without --render and --vtk nothing is sampled or rendered (no GL context is made).\n"
     "\n"
-    "SIGINT/SIGTERM stop the scene at its next step (status \"interrupted\"); a second one aborts.\n"
+    "SIGINT/SIGTERM stop the scene at its next step (status \"interrupted\"; resumable scenes also write\n"
+    "DIR/checkpoint.bin there, so `ale_scene resume DIR` continues); a second one aborts.\n"
     "exit status: 0 ok, 1 scene failed, 2 bad command line or parameter, 130 interrupted\n";
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -292,6 +301,91 @@ int CmdRun(const std::vector<std::string>& rest, const std::vector<std::string>&
   return r.exit_code;
 }
 
+/// The scene named by DIR/summary.json, or "" (no readable summary).
+std::string SummaryScene(const std::string& dir) {
+  std::ifstream in(dir + "/summary.json");
+  if (!in) return "";
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("scene") || !j["scene"].is_string()) return "";
+  return j["scene"].get<std::string>();
+}
+
+std::string NotResumable(const std::string& scene) {
+  return "scene '" + scene +
+         "' cannot be resumed: it writes no checkpoints (statics, the Simbody-bridge scenes and `slide` "
+         "cannot; cantilever in mode=dynamic, pendulum, deploy and retract can)";
+}
+
+int CmdResume(const std::vector<std::string>& rest, const std::vector<std::string>& argv) {
+  if (!rest.empty() && IsHelp(rest[0])) {
+    std::fputs(kUsage, stdout);
+    return kExitOk;
+  }
+  if (rest.empty()) return UsageError("resume: missing DIR");
+  if (rest.size() > 1) return UsageError("resume: unexpected argument '" + rest[1] + "'");
+  const std::string dir = rest[0];
+  const auto scenes = MakeAllScenes();
+  const std::string path = dir + "/" + CheckpointFileName();
+  if (::access(path.c_str(), F_OK) != 0) {
+    const std::string name = SummaryScene(dir);
+    if (const Scene* sc = name.empty() ? nullptr : FindScene(scenes, name)) {
+      bool can = false;
+      try {
+        can = sc->SupportsCheckpoints(ParamSet(sc->params(), {}));
+      } catch (const std::exception&) {
+      }
+      if (!can) return UsageError(NotResumable(name), false);
+    }
+    return UsageError("resume: no checkpoint '" + path + "' (a run writes one every checkpoint_every seconds of "
+                      "simulated time, --set checkpoint_every=T, and when it is interrupted)", false);
+  }
+  Checkpoint ck;
+  try {
+    ck = ReadCheckpoint(path);
+  } catch (const std::exception& e) {
+    return UsageError(std::string("resume: ") + e.what(), false);
+  }
+  Scene* sc = FindScene(scenes, ck.scene);
+  if (!sc) {
+    return UsageError("resume: the checkpoint is of scene '" + ck.scene + "', which this ale_scene does not have (available: " +
+                      SceneNames(scenes) + ")", false);
+  }
+  ParamSet params;
+  try {
+    params = ParamSet(sc->params(), std::map<std::string, std::string>(ck.parameters.begin(), ck.parameters.end()));
+  } catch (const ParameterError& e) {
+    return UsageError("resume: the checkpoint's parameters do not fit scene '" + ck.scene + "' of this ale_scene: " + e.what(),
+                      false);
+  }
+  if (!sc->SupportsCheckpoints(params)) return UsageError(NotResumable(ck.scene), false);
+  const std::string bad_history = CheckHistoryForResume(dir, ck);
+  if (!bad_history.empty()) return UsageError("resume: " + bad_history, false);
+
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  g_stderr_tty = tty ? 1 : 0;
+  InstallStopHandlers();
+  RunOptions opt;
+  opt.out_dir = dir;
+  opt.progress = tty;
+  opt.stop_requested = [] { return g_stop != 0; };
+  opt.command_line = ShellJoin(argv);
+  opt.resume = &ck;
+  const RunOutcome r = RunScene(*sc, params, opt);
+  if (r.status == "ok" && r.exit_code == 0) {
+    if (tty) {
+      std::fprintf(stderr, "ale_scene: %s resumed at t = %g, ok: %ld steps in all -> %s\n", ck.scene.c_str(), ck.t,
+                   r.steps, dir.c_str());
+    }
+  } else if (r.status == "interrupted") {
+    std::fprintf(stderr, "ale_scene: %s interrupted again after %ld steps in all: %s\n", ck.scene.c_str(), r.steps,
+                 r.message.c_str());
+  } else {
+    std::fprintf(stderr, "ale_scene: scene '%s' failed after resuming at t = %g: %s\n", ck.scene.c_str(), ck.t,
+                 r.message.c_str());
+  }
+  return r.exit_code;
+}
+
 int Main(int argc, char** argv) {
   const std::vector<std::string> args(argv, argv + argc);
   if (args.size() < 2) {
@@ -307,6 +401,7 @@ int Main(int argc, char** argv) {
   if (cmd == "list") return CmdList(rest);
   if (cmd == "describe") return CmdDescribe(rest);
   if (cmd == "run") return CmdRun(rest, args);
+  if (cmd == "resume") return CmdResume(rest, args);
   return UsageError("unknown command '" + cmd + "'");
 }
 

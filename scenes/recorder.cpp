@@ -127,10 +127,24 @@ FileRecorder::FileRecorder(std::string dir, Options opt)
     throw std::runtime_error("cannot create output directory '" + dir_ + "'" +
                              (ec ? ": " + ec.message() : std::string()));
   }
-  // Never leave the outputs of an earlier run next to this one's.
-  for (const char* f : {"history.csv", "summary.json", "summary.json.tmp"}) {
+  if (const Checkpoint* c = opt_.resume) {
+    // Resume: continue the counters, events and results of the checkpoint; history.csv is
+    // truncated to the checkpoint's rows in SetColumns.
+    for (const char* f : {"summary.json.tmp", "checkpoint.bin.tmp"}) fs::remove(fs::path(dir_) / f, ec);
+    rows_ = c->rows;
+    last_row_ = c->last_row;
+    steps_ = c->steps;
+    newton_ = c->newton_iterations;
+    events_ = c->events;
+    for (const auto& r : c->results) results_.emplace_back(r.key, ResultValue{r.is_text, r.number, r.text});
+    next_checkpoint_t_ = c->next_checkpoint_t;
+    return;
+  }
+  // Never leave the outputs (or the checkpoint) of an earlier run next to this one's.
+  for (const char* f : {"history.csv", "summary.json", "summary.json.tmp", "checkpoint.bin", "checkpoint.bin.tmp"}) {
     fs::remove(fs::path(dir_) / f, ec);
   }
+  next_checkpoint_t_ = opt_.checkpoint_every;
 }
 
 FileRecorder::~FileRecorder() {
@@ -155,6 +169,10 @@ void FileRecorder::SetColumns(const std::vector<std::string>& names) {
     }
   }
   const std::string path = history_path();
+  if (opt_.resume) {
+    OpenHistoryForResume(names);
+    return;
+  }
   history_ = std::fopen(path.c_str(), "w");
   if (!history_) throw std::runtime_error("cannot open '" + path + "': " + Errno());
   columns_ = names;
@@ -167,6 +185,76 @@ void FileRecorder::SetColumns(const std::vector<std::string>& names) {
   if (std::fputs(line.c_str(), history_) == EOF || std::fflush(history_) != 0) {
     throw std::runtime_error("cannot write '" + path + "': " + Errno());
   }
+}
+
+std::string CheckHistoryForResume(const std::string& dir, const Checkpoint& c) {
+  const std::string path = dir + "/history.csv";
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return "cannot open '" + path + "': " + Errno();
+  std::string header;
+  for (int ch; (ch = std::fgetc(f)) != EOF && ch != '\n';) header += static_cast<char>(ch);
+  std::string want;
+  for (std::size_t i = 0; i < c.columns.size(); ++i) want += (i ? "," : "") + c.columns[i];
+  std::fseek(f, 0, SEEK_END);
+  const long size = std::ftell(f);
+  int last = EOF;
+  if (size >= c.history_bytes && c.history_bytes > 0 && std::fseek(f, c.history_bytes - 1, SEEK_SET) == 0) last = std::fgetc(f);
+  std::fclose(f);
+  if (header != want || size < c.history_bytes || last != '\n') {
+    return "'" + path + "' (" + std::to_string(size) + " bytes) is not the history the checkpoint was written with (" +
+           std::to_string(c.rows) + " rows, " + std::to_string(c.history_bytes) + " bytes, columns " + want + ")";
+  }
+  return "";
+}
+
+void FileRecorder::OpenHistoryForResume(const std::vector<std::string>& names) {
+  const Checkpoint& c = *opt_.resume;
+  const std::string path = history_path();
+  if (names != c.columns) {
+    throw std::runtime_error("resume: the scene's history columns differ from the checkpoint's (" +
+                             std::to_string(names.size()) + " vs " + std::to_string(c.columns.size()) +
+                             "); the checkpoint was written by another version of the scene");
+  }
+  const std::string bad = CheckHistoryForResume(dir_, c);
+  if (!bad.empty()) throw std::runtime_error("resume: " + bad);
+  history_ = std::fopen(path.c_str(), "r+b");
+  if (!history_) throw std::runtime_error("resume: cannot open '" + path + "': " + Errno());
+  // Rows after the checkpoint are recomputed: drop them.
+  if (std::fflush(history_) != 0 || ::ftruncate(::fileno(history_), c.history_bytes) != 0 ||
+      std::fseek(history_, 0, SEEK_END) != 0) {
+    throw std::runtime_error("resume: cannot truncate '" + path + "': " + Errno());
+  }
+  columns_ = names;
+}
+
+bool FileRecorder::CheckpointDue(double t) const {
+  return opt_.checkpoint_every > 0.0 && t >= next_checkpoint_t_ * (1.0 - 1e-9);
+}
+
+void FileRecorder::SaveCheckpoint(Checkpoint& c) {
+  c.scene = opt_.scene;
+  c.parameters = opt_.parameters;
+  c.columns = columns_;
+  c.rows = rows_;
+  c.history_bytes = 0;
+  if (history_) {
+    if (std::fflush(history_) != 0) throw std::runtime_error("cannot write '" + history_path() + "': " + Errno());
+    c.history_bytes = std::ftell(history_);
+  }
+  c.last_row = last_row_;
+  c.steps = steps_;
+  c.newton_iterations = newton_;
+  c.wall_time_s = wall_time_before() + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (opt_.checkpoint_every > 0.0) {  // the next multiple of checkpoint_every after t
+    next_checkpoint_t_ = (std::floor(c.t / opt_.checkpoint_every * (1.0 + 1e-9)) + 1.0) * opt_.checkpoint_every;
+  }
+  c.next_checkpoint_t = next_checkpoint_t_;
+  c.events = events_;
+  c.results.clear();
+  for (const auto& [k, v] : results_) c.results.push_back({k, v.is_text, v.number, v.text});
+  WriteCheckpoint(checkpoint_path(), c);
+  ++checkpoints_;
+  last_checkpoint_t_ = c.t;
 }
 
 void FileRecorder::Row(const std::vector<double>& values) {
@@ -282,6 +370,7 @@ void FileRecorder::WriteSummary(const RunSummary& run) const {
   j["command_line"] = run.command_line;
   j["history_rows"] = rows_;
   j["columns"] = columns_;
+  if (run.resumed_from_t >= 0.0) j["resumed_from_t"] = run.resumed_from_t;
 
   // Invalid UTF-8 in a message must not make the summary unwritable.
   const std::string text = j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
@@ -313,8 +402,13 @@ RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt)
 
   std::unique_ptr<FileRecorder> rec;
   try {
-    rec = std::make_unique<FileRecorder>(opt.out_dir,
-                                         FileRecorder::Options{opt.progress, opt.stop_requested});
+    FileRecorder::Options ro{opt.progress, opt.stop_requested};
+    for (const auto& [k, v] : params.resolved())
+      if (k == "checkpoint_every") ro.checkpoint_every = params.real(k);
+    ro.resume = opt.resume;
+    ro.scene = scene.name();
+    ro.parameters = params.resolved();
+    rec = std::make_unique<FileRecorder>(opt.out_dir, ro);
   } catch (const std::exception& e) {
     out.status = "failed";
     out.message = e.what();
@@ -345,8 +439,12 @@ RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt)
     out.message = out.message.empty() ? "interrupted by signal"
                                       : "interrupted by signal: " + out.message;
     out.exit_code = 130;
+    if (rec->last_checkpoint_t() >= 0.0) {
+      out.message += "; checkpoint at t = " + FormatReal(rec->last_checkpoint_t()) +
+                     " (continue with: ale_scene resume " + opt.out_dir + ")";
+    }
   }
-  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.wall_time_s = rec->wall_time_before() + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.steps = rec->steps();
   rec->EndProgress();
   rec->CloseHistory();
@@ -369,6 +467,7 @@ RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt)
   s.wall_time_s = out.wall_time_s;
   s.started_at = IsoTimeUtc(started);
   s.command_line = opt.command_line;
+  if (opt.resume) s.resumed_from_t = opt.resume->t;
   try {
     rec->WriteSummary(s);
     out.summary_written = true;

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "checkpoint.hpp"
 #include "frame_output.hpp"
 #include "scene.hpp"
 
@@ -38,6 +39,7 @@ struct RunSummary {
   double wall_time_s = 0.0;
   std::string started_at;
   std::string command_line;
+  double resumed_from_t = -1.0;  ///< ≥ 0: the run was resumed from a checkpoint at this time
 };
 
 /// Recorder writing DIR/history.csv and DIR/summary.json.
@@ -46,6 +48,12 @@ class FileRecorder : public Recorder {
   struct Options {
     bool progress = false;                 ///< show a carriage-return progress line on stderr
     std::function<bool()> stop_requested;  ///< polled by StopRequested(); empty: never
+    double checkpoint_every = 0.0;         ///< [s] of simulated time between checkpoints; 0: none
+    /// Resume: keep history.csv up to the checkpoint's rows (truncating what follows), continue
+    /// counters, events and results from it. Null: a fresh run.
+    const Checkpoint* resume = nullptr;
+    std::string scene;                                             ///< written into checkpoints
+    std::vector<std::pair<std::string, std::string>> parameters;  ///< ParamSet::resolved()
   };
   /// Creates DIR (and parents); removes a stale history.csv / summary.json of an earlier run.
   /// Throws std::runtime_error if DIR cannot be created.
@@ -69,6 +77,15 @@ class FileRecorder : public Recorder {
     if (frames_) frames_->Frame(t, source);
   }
   /// Frames (--render / --vtk) go to `frames`; without one, WantsFrame is always false.
+  bool CheckpointDue(double t) const override;
+  /// Writes DIR/checkpoint.bin (atomically) with the scene's state `c` and the recorder's part.
+  void SaveCheckpoint(Checkpoint& c) override;
+  const Checkpoint* resume_from() const override { return opt_.resume; }
+  std::string checkpoint_path() const { return dir_ + "/" + CheckpointFileName(); }
+  long checkpoints_written() const { return checkpoints_; }
+  double last_checkpoint_t() const { return last_checkpoint_t_; }  ///< of this run; −1: none
+  /// Wall time of the runs before a resume [s] (0 for a fresh run).
+  double wall_time_before() const { return opt_.resume ? opt_.resume->wall_time_s : 0.0; }
   void AttachFrames(std::unique_ptr<FrameOutput> frames) { frames_ = std::move(frames); }
   FrameOutput* frames() { return frames_.get(); }
 
@@ -90,6 +107,7 @@ class FileRecorder : public Recorder {
   const std::vector<Event>& events() const { return events_; }
 
  private:
+  void OpenHistoryForResume(const std::vector<std::string>& names);
   struct ResultValue {
     bool is_text = false;
     double number = 0.0;
@@ -109,6 +127,9 @@ class FileRecorder : public Recorder {
   std::chrono::steady_clock::time_point last_progress_{};
   bool progress_shown_ = false;
   std::unique_ptr<FrameOutput> frames_;
+  double next_checkpoint_t_ = 0.0;
+  long checkpoints_ = 0;
+  double last_checkpoint_t_ = -1.0;
 };
 
 struct RunOptions {
@@ -117,6 +138,8 @@ struct RunOptions {
   std::function<bool()> stop_requested;  ///< interrupt flag (signal handler)
   std::string command_line;              ///< recorded in summary.json
   RenderOptions render;                  ///< --render / --vtk (off: no frame work at all)
+  /// `ale_scene resume`: the checkpoint to continue from (its parameters are `params`); null: run.
+  const Checkpoint* resume = nullptr;
 };
 
 struct RunOutcome {
@@ -128,6 +151,9 @@ struct RunOutcome {
   double wall_time_s = 0.0;
   long steps = 0;
 };
+
+/// Why DIR/history.csv cannot be continued from checkpoint `c` (header, size, row boundary), or "".
+std::string CheckHistoryForResume(const std::string& dir, const Checkpoint& c);
 
 /// Runs `scene` with validated `params`, recording into opt.out_dir; never throws.
 RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt);

@@ -22,6 +22,8 @@ struct Placement;
 
 namespace ale::scenes {
 
+struct Checkpoint;
+
 struct ParamSpec {
   enum class Type { kReal, kInt, kVec3, kChoice, kBool };
   std::string name;
@@ -116,6 +118,19 @@ class Recorder {
     return false;
   }
   virtual void Frame(double t, const FrameSource& source) { (void)t, (void)source; }
+  /// Checkpoints (checkpoint.hpp). A resumable scene asks after each accepted step whether a
+  /// periodic checkpoint is due at time t and, if so, calls SaveCheckpoint with its state; it
+  /// also saves one when it stops on StopRequested(). The recorder adds its own part (scene
+  /// name, parameters, rows, counters, events, results) and writes the file. Default: never.
+  virtual bool CheckpointDue(double t) const {
+    (void)t;
+    return false;
+  }
+  virtual void SaveCheckpoint(Checkpoint& c) { (void)c; }
+  /// The checkpoint this run continues from (`ale_scene resume`), null for a fresh run: the
+  /// scene rebuilds its model as the checkpoint says, restores its state and continues at step
+  /// c.step + 1 without writing the rows it wrote before.
+  virtual const Checkpoint* resume_from() const { return nullptr; }
 };
 
 class Scene {
@@ -127,6 +142,12 @@ class Scene {
   /// Runs with validated parameters. Throws ParameterError for inconsistent parameter
   /// combinations, std::exception for failures (the runner records status "failed").
   virtual void Run(const ParamSet& params, Recorder& rec) = 0;
+  /// True if Run with these parameters writes checkpoints and can be resumed (time-stepping
+  /// scenes that implement it); `ale_scene resume` refuses the others.
+  virtual bool SupportsCheckpoints(const ParamSet& params) const {
+    (void)params;
+    return false;
+  }
 };
 
 /// Every scene, in listing order.

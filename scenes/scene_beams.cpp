@@ -5,6 +5,7 @@
 
 #include "ale/constraints.hpp"
 #include "ale/loads.hpp"
+#include "run_output.hpp"
 #include "scene_common.hpp"
 
 namespace ale::scenes {
@@ -85,10 +86,16 @@ class CantileverScene : public Scene {
     mode.choices = {"static", "dynamic"};
     p.push_back(mode);
     Append(&p, SolverParams());
+    p.push_back(CheckpointEveryParam());
     return p;
   }
+  bool SupportsCheckpoints(const ParamSet& p) const override { return p.choice("mode") == "dynamic"; }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), W = p.real("width"), H = p.real("height");
+    if (p.choice("mode") == "static" && p.real("checkpoint_every") > 0.0) {
+      throw ParameterError("parameter 'checkpoint_every' = '" + FormatReal(p.real("checkpoint_every")) +
+                           "' needs mode=dynamic: statics write no checkpoints (set checkpoint_every=0) [s]");
+    }
     const Material mat{p.real("E"), p.real("nu"), p.real("rho")};
     auto b = MakeBeam(L, W, H, p.integer("elements"), mat, ElementOptionsFrom(p), p.real("damping"));
     Model& m = b->model;
@@ -187,8 +194,10 @@ class PendulumScene : public Scene {
         OutputEveryParam(1),
     };
     Append(&p, SolverParams());
+    p.push_back(CheckpointEveryParam());
     return p;
   }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), s = p.real("side");
     const Material mat{p.real("E"), p.real("nu"), p.real("rho")};
@@ -210,7 +219,8 @@ class PendulumScene : public Scene {
       ekin_max = std::max(ekin_max, v[4]);
       return v;
     };
-    RunDynamics(m, p, rec, sensors, Concat(BeamSensors::TipNames(), EnergyNames()), {}, &ledger);
+    RunDynamics(m, p, rec, sensors, Concat(BeamSensors::TipNames(), EnergyNames()), {}, &ledger,
+                {{"energy_balance_0", &e0}, {"energy_drift_max", &drift}, {"kinetic_energy_max", &ekin_max}});
     rec.SetResult("energy_drift_max", drift);
     rec.SetResult("kinetic_energy_max", ekin_max);
   }

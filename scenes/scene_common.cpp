@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "ale/linear_solver.hpp"
+#include "checkpoint.hpp"
 #include "run_output.hpp"
 
 namespace ale::scenes {
@@ -86,6 +87,12 @@ ParamSpec AdaptiveParam() {
 }
 ParamSpec OutputEveryParam(int def) {
   return IntParam("output_every", def, "write a history row every this many steps (and at the end)", 1, 100000000);
+}
+ParamSpec CheckpointEveryParam() {
+  return RealParam("checkpoint_every", "0", "s",
+                   "write DIR/checkpoint.bin every this much simulated time (ale_scene resume DIR continues from the "
+                   "last one); 0: only when interrupted",
+                   0.0, 1e6);
 }
 ParamSpec ReuseTangentParam() {
   return IntParam("reuse_tangent", 1, "Newton iterations per factorised tangent (1 = full Newton)", 1, 100);
@@ -197,7 +204,7 @@ long StepCount(double t_end, double dt) {
 
 void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
                  const std::vector<std::string>& names, const std::function<void(double t)>& before_step,
-                 EnergyLedger* ledger) {
+                 EnergyLedger* ledger, const RunningValues& values) {
   std::vector<std::string> cols{"t"};
   cols.insert(cols.end(), names.begin(), names.end());
   rec.SetColumns(cols);
@@ -206,18 +213,35 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
   go.newton = NewtonOptionsFrom(p);
   GeneralizedAlpha ga(m, go);
   m.SetLoadFactor(1.0);
-  ga.Initialize(0.0);
-  if (ledger) {
-    ledger->damping_work = 0.0;
-    ledger->last_power = m.CalcDampingPower();
+  RunningValues kept = values;
+  if (ledger) kept.insert(kept.end(), {{"damping_work", &ledger->damping_work}, {"damping_power", &ledger->last_power}});
+  const Checkpoint* resume = rec.resume_from();
+  if (resume) {
+    RestoreState(*resume, &m, &ga);
+    for (auto& [name, x] : kept) *x = resume->value(name);
+  } else {
+    ga.Initialize(0.0);
+    if (ledger) {
+      ledger->damping_work = 0.0;
+      ledger->last_power = m.CalcDampingPower();
+    }
+    rec.Row(Row(0.0, sensors()));
+    if (rec.WantsFrame(0.0)) rec.Frame(0.0, FrameSource::AllBodies(m));
   }
-  rec.Row(Row(0.0, sensors()));
-  if (rec.WantsFrame(0.0)) rec.Frame(0.0, FrameSource::AllBodies(m));
+  const auto checkpoint = [&](long step) {
+    Checkpoint c;
+    CaptureState(m, ga, step, &c);
+    for (const auto& [name, x] : kept) c.values.emplace_back(name, *x);
+    rec.SaveCheckpoint(c);
+  };
   const double dt = p.real("dt"), t_end = p.real("t_end");
   const long nsteps = StepCount(t_end, dt);
   const int every = p.integer("output_every");
-  for (long k = 1; k <= nsteps; ++k) {
-    if (rec.StopRequested()) return;
+  for (long k = resume ? resume->step + 1 : 1; k <= nsteps; ++k) {
+    if (rec.StopRequested()) {
+      checkpoint(k - 1);
+      return;
+    }
     const double t_target = t_end * static_cast<double>(k) / nsteps;
     if (before_step) before_step(ga.time());
     const double t_before = ga.time();
@@ -243,6 +267,7 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
     if (k % every == 0 || k == nsteps) rec.Row(Row(ga.time(), sensors()));
     if (rec.WantsFrame(ga.time())) rec.Frame(ga.time(), FrameSource::AllBodies(m));
     rec.Progress(ga.time() / t_end, "t = " + std::to_string(ga.time()));
+    if (rec.CheckpointDue(ga.time())) checkpoint(k);
   }
 }
 

@@ -72,9 +72,18 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
 /// it exceeds 1e9 (a run that could not finish, and a count that would overflow).
 long StepCount(double t_end, double dt);
 
-/// Generalized-α run from t = 0 to t_end with recording every `output_every` steps.
+/// A scene's running values (maxima, reference values, ...) kept in checkpoints, by name.
+using RunningValues = std::vector<std::pair<std::string, double*>>;
+
+/// The `checkpoint_every` parameter of the resumable scenes [s of simulated time; 0: none].
+ParamSpec CheckpointEveryParam();
+
+/// Generalized-α run from t = 0 to t_end with recording every `output_every` steps. Writes a
+/// checkpoint when the recorder says one is due and when it stops on an interrupt; resumes from
+/// rec.resume_from() (the model built as for a fresh run; its state, the integrator's history,
+/// the ledger and `values` come from the checkpoint).
 void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
                  const std::vector<std::string>& names, const std::function<void(double t)>& before_step = {},
-                 EnergyLedger* ledger = nullptr);
+                 EnergyLedger* ledger = nullptr, const RunningValues& values = {});
 
 }  // namespace ale::scenes

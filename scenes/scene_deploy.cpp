@@ -28,6 +28,7 @@
 #include "ale/shape_functions.hpp"
 #include "ale/loads.hpp"
 #include "ale/static_solver.hpp"
+#include "checkpoint.hpp"
 #include "run_output.hpp"
 #include "scene_common.hpp"
 
@@ -44,7 +45,25 @@ struct DeployConfig {
   double L_max = 0.9, L_min = 0.3, nominal = 0.6;
   double hub_omega = 0.0;    // hub rate about +Z through the exit centre [rad/s]; 0: fixed hub
   double hub_spin_up = 0.0;  // time to ramp the hub rate up from 0 [s]; 0: full rate at t = 0
+  // Deployment law of the exit's material coordinate: constant rate h = L0 + speed t, or
+  // oscillating h = L0 + A sin(2 pi t / T) (repeated insertion and removal).
+  bool oscillating = false;
+  double law_amplitude = 0.0, law_period = 1.0;
 };
+
+/// h_hub(t) and its first two time derivatives for the deployment law of `c`.
+void HubLaw(const DeployConfig& c, double t, double* h, double* hd, double* hdd) {
+  if (!c.oscillating) {
+    *h = c.L0 + c.speed * t;
+    *hd = c.speed;
+    *hdd = 0.0;
+    return;
+  }
+  const double w = 2.0 * M_PI / c.law_period, s = std::sin(w * t);
+  *h = c.L0 + c.law_amplitude * s;
+  *hd = c.law_amplitude * w * std::cos(w * t);
+  *hdd = -c.law_amplitude * w * w * s;
+}
 
 class MovingBeam {
  public:
@@ -53,7 +72,16 @@ class MovingBeam {
   Model& model() { return *model_; }
   const std::vector<double>& layers() const { return layers_; }
   int hub_layer() const { return static_cast<int>(layers_.size()) - 1; }
-  double HubH(double t) const { return c_.L0 + c_.speed * t; }
+  double HubH(double t) const {
+    double h, hd, hdd;
+    HubLaw(c_, t, &h, &hd, &hdd);
+    return h;
+  }
+  double HubRate(double t) const {
+    double h, hd, hdd;
+    HubLaw(c_, t, &h, &hd, &hdd);
+    return hd;
+  }
   /// The exit frame: pose I at t = 0 (the exit centre at the origin), turning about +Z.
   ExitFrame HubFrame() const { return ExitFrame::Rotating(Vec3::Zero(), Vec3::UnitZ(), c_.hub_omega, c_.hub_spin_up); }
 
@@ -83,12 +111,9 @@ class MovingBeam {
     } else {  // rotating hub: the reference exit layer is the layer's pose in the frame
       HoldLayerInFrame(*model_, 0, hub_layer(), HubFrame(), 0.0);
     }
-    const double L0 = c_.L0, v = c_.speed;
-    model_->Prescribe(mesh.layer_coordinate(hub_layer()), [L0, v](double t, double* q, double* qd, double* qdd) {
-      *q = L0 + v * t;
-      *qd = v;
-      *qdd = 0.0;
-    });
+    const DeployConfig c = c_;
+    model_->Prescribe(mesh.layer_coordinate(hub_layer()),
+                      [c](double t, double* q, double* qd, double* qdd) { HubLaw(c, t, q, qd, qdd); });
   }
 
   double BoundaryLength() const { return layers_[hub_layer()] - layers_[hub_layer() - 1]; }
@@ -115,7 +140,7 @@ class MovingBeam {
         if (std::abs(old_layers[k] - layers_[l]) < 1e-12) lo = k;
       if (l == hub_layer()) lo = om.num_layers() - 1;
       q[mesh.layer_coordinate(l)] = h;
-      v[mesh.layer_coordinate(l)] = l == hub_layer() ? c_.speed : 0.0;
+      v[mesh.layer_coordinate(l)] = l == hub_layer() ? HubRate(t) : 0.0;
       for (int iy = 0; iy <= mesh.ny(); ++iy)
         for (int ix = 0; ix <= mesh.nx(); ++ix) {
           const int n = mesh.node(ix, iy, l);
@@ -201,6 +226,19 @@ class MovingBeam {
   std::unique_ptr<Model> model_;
 };
 
+ParamSpec LawParam() {
+  ParamSpec s;
+  s.name = "law";
+  s.type = ParamSpec::Type::kChoice;
+  s.default_value = "constant";
+  s.unit = "-";
+  s.meaning =
+      "deployment law of the material at the exit: constant (h_hub = L_start +/- speed t) or oscillating "
+      "(h_hub = L_start + law_amplitude sin(2 pi t / law_period); `speed` unused; needs t_end > 0)";
+  s.choices = {"constant", "oscillating"};
+  return s;
+}
+
 class MovingBeamScene : public Scene {
  public:
   explicit MovingBeamScene(bool deploy) : deploy_(deploy) {}
@@ -240,9 +278,15 @@ class MovingBeamScene : public Scene {
                   "time over which the hub rate ramps smoothly from 0 to hub_omega; 0: hub_omega from t = 0 "
                   "(the beam starts with the rigid rotation v = omega x r)",
                   0, 1e6),
+        LawParam(),
+        RealParam("law_amplitude", "0.6", "m", "law=oscillating: amplitude A of h_hub(t) = L_start + A sin(2 pi t / law_period)",
+                  0, 1e3, true),
+        RealParam("law_period", "2", "s", "law=oscillating: period of the oscillation", 0, 1e6, true),
+        CheckpointEveryParam(),
     };
     return p;
   }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
   void Run(const ParamSet& p, Recorder& rec) override {
     DeployConfig c;
@@ -257,6 +301,9 @@ class MovingBeamScene : public Scene {
     c.nominal = p.real("nominal");
     c.hub_omega = p.real("hub_omega");
     c.hub_spin_up = p.real("hub_spin_up");
+    c.oscillating = p.choice("law") == "oscillating";
+    c.law_amplitude = p.real("law_amplitude");
+    c.law_period = p.real("law_period");
     const double L_total = p.real("L_total");
     if (c.L0 > L_total)
       throw ParameterError("parameter 'L_start' = " + FormatReal(c.L0) + " exceeds 'L_total' = " + FormatReal(L_total) +
@@ -282,9 +329,26 @@ class MovingBeamScene : public Scene {
                              "] (else a boundary element is merged or split right away) [m]");
       }
     }
+    if (c.oscillating) {
+      // The length stays in [L_start - A, L_start + A]: at most L_total, and at least the tip
+      // element (never merged) plus a boundary element of L_min.
+      const double A = c.law_amplitude, lo = c.L0 / n0 + c.L_min;
+      if (p.real("t_end") == 0.0)
+        throw ParameterError("parameter 't_end' = '0' with law=oscillating: the oscillation has no natural end, set t_end > 0 [s]");
+      if (c.L0 + A > L_total * (1 + 1e-12) || c.L0 - A < lo * (1 - 1e-12)) {
+        throw ParameterError("parameters 'L_start' = " + FormatReal(c.L0) + ", 'law_amplitude' = " + FormatReal(A) +
+                             " move the length through [" + FormatReal(c.L0 - A) + ", " + FormatReal(c.L0 + A) +
+                             "], which must lie in [L_start / elements + L_min, L_total] = [" + FormatReal(lo) + ", " +
+                             FormatReal(L_total) + "] [m]");
+      }
+    }
+    const Checkpoint* resume = rec.resume_from();
     std::vector<double> layers(n0 + 1);
     for (int l = 0; l <= n0; ++l) layers[l] = c.L0 * l / n0;
-    MovingBeam beam(c, layers);
+    if (resume && resume->layers.size() < 3)
+      throw CheckpointError("checkpoint of scene '" + name() + "' has " + std::to_string(resume->layers.size()) +
+                            " node layers (at least 3 expected)");
+    MovingBeam beam(c, resume ? resume->layers : layers);
     // Static pre-load: a tip force along -Z, first from beam theory (P = 3 E I δ0 / L³), then
     // rescaled once by the ratio of the wanted to the obtained deflection (the response is linear
     // at these amplitudes), so the dynamics starts from the static shape with tip deflection δ0.
@@ -292,7 +356,7 @@ class MovingBeamScene : public Scene {
     const double delta0 = p.real("delta0");
     const double P_theory = 3.0 * c.mat.E * I * delta0 / (c.L0 * c.L0 * c.L0);
     double P = P_theory;
-    for (int pass = 0; pass < 2 && delta0 != 0.0; ++pass) {
+    for (int pass = 0; pass < 2 && delta0 != 0.0 && !resume; ++pass) {  // resume: the state is the checkpoint's
       DeployConfig c_static = c;  // the pre-load is static: hub at rest in its t = 0 pose
       c_static.hub_omega = 0.0;
       MovingBeam pre(c_static, layers);
@@ -311,13 +375,16 @@ class MovingBeamScene : public Scene {
     }
     rec.SetResult("preload_force_beam_theory", P_theory);
     // Material layers move with the material along the beam: velocity speed · (−r,h/|r,h|).
-    {
+    if (resume) {
+      beam.model().upd_q() = resume->q;
+      beam.model().Finalize();
+    } else {
       Model& m = beam.model();
       const BoxMesh& mesh = m.mesh(0);
       for (int l = 0; l < beam.hub_layer(); ++l)
         for (int n : mesh.LayerNodes(l)) {
           const Vec3 rh = m.q().segment<3>(mesh.node_coordinate(n, 9));
-          m.upd_v().segment<3>(mesh.node_coordinate(n, 0)) = -c.speed * rh.normalized();
+          m.upd_v().segment<3>(mesh.node_coordinate(n, 0)) = -beam.HubRate(0.0) * rh.normalized();
         }
       if (c.hub_omega != 0.0) {
         // Rotating hub: plus the rigid rotation at the hub's initial rate, r' += w x r and
@@ -336,7 +403,10 @@ class MovingBeamScene : public Scene {
     go.rho_inf = p.real("rho_inf");
     go.newton = NewtonOptionsFrom(p);
     auto ga = std::make_unique<GeneralizedAlpha>(beam.model(), go);
-    ga->Initialize(0.0);
+    if (resume)
+      RestoreState(*resume, &beam.model(), ga.get());
+    else
+      ga->Initialize(0.0);
     const double dt = p.real("dt");
     double t_end = p.real("t_end");
     if (t_end == 0.0) t_end = deploy_ ? (L_total - c.L0) / c.speed : (c.L0 - c.L_max) / (-c.speed);
@@ -346,9 +416,11 @@ class MovingBeamScene : public Scene {
                                    : "parameters 'L_start' = " + FormatReal(c.L0) + ", 'L_max' = " + FormatReal(c.L_max) +
                                          ": nothing to retract with t_end = 0 (set L_start > L_max or t_end > 0) [m]");
     }
-    const double tip_z0 = beam.model().Position(0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0)).z();
-    rec.SetResult("static_tip_deflection", tip_z0);
-    rec.SetResult("preload_force", P);  // P / P_beam_theory = the model's static stiffness ratio
+    if (!resume) {  // on resume these results come with the checkpoint
+      const double tip_z0 = beam.model().Position(0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0)).z();
+      rec.SetResult("static_tip_deflection", tip_z0);
+      rec.SetResult("preload_force", P);  // P / P_beam_theory = the model's static stiffness ratio
+    }
     std::vector<std::string> cols{"t"};
     for (const auto& s : BeamSensors::TipNames()) cols.push_back(s);
     for (const auto& s : EnergyNames()) cols.push_back(s);
@@ -370,7 +442,7 @@ class MovingBeamScene : public Scene {
       r.push_back(m.BodyMass(0));
       rec.Row(r);
     };
-    row(0.0);
+    if (!resume) row(0.0);
     // Frames: the beam measured from its undeformed shape at the current flow (the material at
     // the exit h_hub(t) sits at x = 0), the hub as a grey box behind the exit, the world axes.
     const auto frame = [&](double t) {
@@ -396,12 +468,22 @@ class MovingBeamScene : public Scene {
       src.focus = beam.model().Position(0, Vec3(0.5 * c.W, 0.5 * c.H, 0.0));
       rec.Frame(t, src);
     };
-    frame(0.0);
+    if (!resume) frame(0.0);
     const long nsteps = StepCount(t_end, dt);
     const int every = p.integer("output_every");
-    double max_jump = 0.0;
-    for (long k = 1; k <= nsteps; ++k) {
-      if (rec.StopRequested()) return;
+    double max_jump = resume ? resume->value("max_energy_jump") : 0.0;
+    const auto checkpoint = [&](long step) {
+      Checkpoint ck;
+      CaptureState(beam.model(), *ga, step, &ck);
+      ck.layers = beam.layers();
+      ck.values = {{"max_energy_jump", max_jump}};
+      rec.SaveCheckpoint(ck);
+    };
+    for (long k = resume ? resume->step + 1 : 1; k <= nsteps; ++k) {
+      if (rec.StopRequested()) {
+        checkpoint(k - 1);
+        return;
+      }
       const double t_target = t_end * static_cast<double>(k) / nsteps;
       const StepReport sr = ga->Step(t_target - ga->time());
       rec.AddSteps(sr.substeps);
@@ -444,6 +526,7 @@ class MovingBeamScene : public Scene {
       if (k % every == 0 || k == nsteps || !kind.empty()) row(ga->time());
       frame(ga->time());
       rec.Progress(ga->time() / t_end, "t = " + std::to_string(ga->time()));
+      if (rec.CheckpointDue(ga->time())) checkpoint(k);
     }
   }
 

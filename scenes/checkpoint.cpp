@@ -1,0 +1,265 @@
+// Checkpoint file (checkpoint.hpp): binary serialisation with a version header and a checksum,
+// atomic write; capture and restore of a Model + GeneralizedAlpha state.
+#include "checkpoint.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <type_traits>
+
+#include "ale/generalized_alpha.hpp"
+#include "ale/model.hpp"
+
+namespace ale::scenes {
+
+namespace {
+
+constexpr char kMagic[8] = {'A', 'L', 'E', 'C', 'K', 'P', 'T', '\0'};
+constexpr std::uint32_t kByteOrder = 0x01020304u;
+constexpr std::uint64_t kMaxPayload = 1ull << 34;  // 16 GiB: anything larger is a corrupt size field
+
+std::uint64_t Fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+class Writer {
+ public:
+  template <class T>
+  void Pod(const T& v) {
+    static_assert(std::is_trivially_copyable<T>::value, "POD only");
+    out_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void Str(const std::string& s) {
+    Pod<std::uint64_t>(s.size());
+    out_ += s;
+  }
+  void Reals(const double* p, std::size_t n) {
+    Pod<std::uint64_t>(n);
+    out_.append(reinterpret_cast<const char*>(p), n * sizeof(double));
+  }
+  void Vec(const Eigen::VectorXd& v) { Reals(v.data(), static_cast<std::size_t>(v.size())); }
+  void Vec(const std::vector<double>& v) { Reals(v.data(), v.size()); }
+  const std::string& bytes() const { return out_; }
+
+ private:
+  std::string out_;
+};
+
+class Reader {
+ public:
+  Reader(const std::string& bytes, std::string path) : b_(bytes), path_(std::move(path)) {}
+  template <class T>
+  T Pod() {
+    T v;
+    Need(sizeof v);
+    std::memcpy(&v, b_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
+  std::string Str() {
+    const std::uint64_t n = Pod<std::uint64_t>();
+    Need(n);
+    std::string s = b_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  std::vector<double> Reals() {
+    const std::uint64_t n = Pod<std::uint64_t>();
+    Need(n * sizeof(double));
+    std::vector<double> v(n);
+    if (n) std::memcpy(v.data(), b_.data() + pos_, n * sizeof(double));
+    pos_ += n * sizeof(double);
+    return v;
+  }
+  Eigen::VectorXd Vec() {
+    const std::vector<double> r = Reals();
+    return Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
+  }
+  std::size_t Count(std::size_t min_bytes_each) {
+    const std::uint64_t n = Pod<std::uint64_t>();
+    if (min_bytes_each && n > (b_.size() - pos_) / min_bytes_each) Bad("count " + std::to_string(n) + " exceeds the payload");
+    return static_cast<std::size_t>(n);
+  }
+  bool done() const { return pos_ == b_.size(); }
+  [[noreturn]] void Bad(const std::string& what) const {
+    throw CheckpointError("checkpoint '" + path_ + "' is corrupt: " + what);
+  }
+
+ private:
+  void Need(std::uint64_t n) const {
+    if (n > b_.size() - pos_) Bad("truncated payload (needs " + std::to_string(n) + " more bytes at " + std::to_string(pos_) + ")");
+  }
+  const std::string& b_;
+  std::string path_;
+  std::size_t pos_ = 0;
+};
+
+std::string Errno() { return std::strerror(errno); }
+
+}  // namespace
+
+double Checkpoint::value(const std::string& name) const {
+  for (const auto& [k, v] : values)
+    if (k == name) return v;
+  throw CheckpointError("checkpoint of scene '" + scene + "' has no running value '" + name +
+                        "' (written by another version of the scene?)");
+}
+
+void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
+  Writer w;
+  w.Str(c.scene);
+  w.Pod<std::uint64_t>(c.parameters.size());
+  for (const auto& [k, v] : c.parameters) w.Str(k), w.Str(v);
+  w.Pod<std::int64_t>(c.step);
+  w.Pod(c.t);
+  w.Vec(c.q), w.Vec(c.v), w.Vec(c.a);
+  w.Pod(c.ga_time), w.Pod(c.ga_next_step);
+  w.Vec(c.ga_qdd), w.Vec(c.ga_pseudo), w.Vec(c.ga_lambda);
+  w.Vec(c.layers);
+  w.Pod<std::uint64_t>(c.values.size());
+  for (const auto& [k, v] : c.values) w.Str(k), w.Pod(v);
+  w.Pod<std::uint64_t>(c.columns.size());
+  for (const auto& s : c.columns) w.Str(s);
+  w.Pod<std::int64_t>(c.rows), w.Pod<std::int64_t>(c.history_bytes);
+  w.Vec(c.last_row);
+  w.Pod<std::int64_t>(c.steps), w.Pod<std::int64_t>(c.newton_iterations);
+  w.Pod(c.wall_time_s), w.Pod(c.next_checkpoint_t);
+  w.Pod<std::uint64_t>(c.events.size());
+  for (const auto& e : c.events) w.Pod(e.t), w.Str(e.kind), w.Pod<std::int32_t>(e.n_elements), w.Str(e.detail);
+  w.Pod<std::uint64_t>(c.results.size());
+  for (const auto& r : c.results) w.Str(r.key), w.Pod<std::uint8_t>(r.is_text ? 1 : 0), w.Pod(r.number), w.Str(r.text);
+
+  const std::string& payload = w.bytes();
+  Writer head;
+  for (char ch : kMagic) head.Pod(ch);
+  head.Pod(Checkpoint::kVersion);
+  head.Pod(kByteOrder);
+  head.Pod<std::uint64_t>(payload.size());
+  Writer tail;
+  tail.Pod(Fnv1a64(payload));
+
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot open '" + tmp + "': " + Errno());
+  bool ok = true;
+  for (const std::string* s : {&head.bytes(), &payload, &tail.bytes()})
+    ok = ok && std::fwrite(s->data(), 1, s->size(), f) == s->size();
+  ok = ok && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  const std::string err = ok ? std::string() : Errno();
+  if (std::fclose(f) != 0 || !ok) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write checkpoint '" + tmp + "': " + (err.empty() ? Errno() : err));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string e = Errno();
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + e);
+  }
+}
+
+Checkpoint ReadCheckpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError("no checkpoint '" + path + "' (run with --set checkpoint_every=T, or interrupt a run)");
+  const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  constexpr std::size_t kHead = 8 + 4 + 4 + 8, kTail = 8;
+  if (all.size() < kHead + kTail || std::memcmp(all.data(), kMagic, 8) != 0)
+    throw CheckpointError("'" + path + "' is not an ale_scene checkpoint (bad magic or too short)");
+  Reader h(all, path);
+  for (int i = 0; i < 8; ++i) h.Pod<char>();
+  const auto version = h.Pod<std::uint32_t>();
+  const auto order = h.Pod<std::uint32_t>();
+  const auto size = h.Pod<std::uint64_t>();
+  if (order != kByteOrder) throw CheckpointError("checkpoint '" + path + "' was written on a machine of another byte order");
+  if (version != Checkpoint::kVersion)
+    throw CheckpointError("checkpoint '" + path + "' has format version " + std::to_string(version) + "; this ale_scene reads version " +
+                          std::to_string(Checkpoint::kVersion));
+  if (size > kMaxPayload || all.size() != kHead + size + kTail)
+    throw CheckpointError("checkpoint '" + path + "' is truncated or has trailing bytes (" + std::to_string(all.size()) + " bytes for a payload of " +
+                          std::to_string(size) + ")");
+  const std::string payload = all.substr(kHead, size);
+  std::uint64_t sum;
+  std::memcpy(&sum, all.data() + kHead + size, sizeof sum);
+  if (sum != Fnv1a64(payload)) throw CheckpointError("checkpoint '" + path + "' fails its checksum (corrupt file)");
+
+  Reader r(payload, path);
+  Checkpoint c;
+  c.scene = r.Str();
+  for (std::size_t i = 0, n = r.Count(16); i < n; ++i) {
+    std::string k = r.Str();
+    c.parameters.emplace_back(std::move(k), r.Str());
+  }
+  c.step = r.Pod<std::int64_t>();
+  c.t = r.Pod<double>();
+  c.q = r.Vec(), c.v = r.Vec(), c.a = r.Vec();
+  c.ga_time = r.Pod<double>(), c.ga_next_step = r.Pod<double>();
+  c.ga_qdd = r.Vec(), c.ga_pseudo = r.Vec(), c.ga_lambda = r.Vec();
+  c.layers = r.Reals();
+  for (std::size_t i = 0, n = r.Count(16); i < n; ++i) {
+    std::string k = r.Str();
+    c.values.emplace_back(std::move(k), r.Pod<double>());
+  }
+  for (std::size_t i = 0, n = r.Count(8); i < n; ++i) c.columns.push_back(r.Str());
+  c.rows = r.Pod<std::int64_t>(), c.history_bytes = r.Pod<std::int64_t>();
+  c.last_row = r.Reals();
+  c.steps = r.Pod<std::int64_t>(), c.newton_iterations = r.Pod<std::int64_t>();
+  c.wall_time_s = r.Pod<double>(), c.next_checkpoint_t = r.Pod<double>();
+  for (std::size_t i = 0, n = r.Count(28); i < n; ++i) {
+    Event e;
+    e.t = r.Pod<double>();
+    e.kind = r.Str();
+    e.n_elements = r.Pod<std::int32_t>();
+    e.detail = r.Str();
+    c.events.push_back(std::move(e));
+  }
+  for (std::size_t i = 0, n = r.Count(25); i < n; ++i) {
+    Checkpoint::Result x;
+    x.key = r.Str();
+    x.is_text = r.Pod<std::uint8_t>() != 0;
+    x.number = r.Pod<double>();
+    x.text = r.Str();
+    c.results.push_back(std::move(x));
+  }
+  if (!r.done()) r.Bad("unread bytes at the end of the payload");
+  if (c.step < 0 || c.rows < 0 || c.history_bytes < 0) r.Bad("negative step or row count");
+  return c;
+}
+
+void CaptureState(const Model& m, const GeneralizedAlpha& ga, long step, Checkpoint* c) {
+  c->step = step;
+  c->t = ga.time();
+  c->q = m.q(), c->v = m.v(), c->a = m.a();
+  c->ga_time = ga.time();
+  c->ga_next_step = ga.next_step_size();
+  c->ga_qdd = ga.accelerations();
+  c->ga_pseudo = ga.pseudo_accelerations();
+  c->ga_lambda = ga.lambda();
+}
+
+void RestoreState(const Checkpoint& c, Model* m, GeneralizedAlpha* ga) {
+  const auto mismatch = [&](const std::string& what, long got, long want) {
+    throw CheckpointError("checkpoint of scene '" + c.scene + "' does not fit the model rebuilt from its parameters: " + what +
+                          " " + std::to_string(got) + " in the checkpoint, " + std::to_string(want) + " in the model");
+  };
+  if (c.q.size() != m->num_coordinates() || c.v.size() != c.q.size() || c.a.size() != c.q.size())
+    mismatch("coordinates", static_cast<long>(c.q.size()), m->num_coordinates());
+  if (c.ga_qdd.size() != m->num_unknowns() || c.ga_pseudo.size() != m->num_unknowns())
+    mismatch("unknowns", static_cast<long>(c.ga_qdd.size()), m->num_unknowns());
+  if (c.ga_lambda.size() != m->num_multipliers())
+    mismatch("multipliers", static_cast<long>(c.ga_lambda.size()), m->num_multipliers());
+  m->upd_q() = c.q;
+  m->upd_v() = c.v;
+  m->upd_a() = c.a;
+  ga->Reset(c.ga_time, c.ga_qdd, c.ga_pseudo, c.ga_lambda);
+  ga->set_next_step_size(c.ga_next_step);
+}
+
+}  // namespace ale::scenes

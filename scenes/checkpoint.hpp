@@ -1,0 +1,90 @@
+// Checkpoints of a scene run (issue 8, "nothing lost"): DIR/checkpoint.bin holds everything a
+// run needs to continue as if it had never stopped — the scene and its resolved parameters, the
+// step counter and time, the Model's global q, v, q̈, the generalized-α history (q̈, the
+// pseudo-accelerations a, λ, the controller's next sub-step), the moving-beam mesh (node layers)
+// and a scene's own running values (energy ledger, maxima), plus the recorder's position
+// (history.csv rows and bytes, counters, events, results).
+//
+// File format (little-endian, host doubles bit for bit):
+//   "ALECKPT\0" | u32 version | u32 0x01020304 (byte-order check) | u64 payload bytes |
+//   payload | u64 FNV-1a 64 of the payload
+// written to DIR/checkpoint.bin.tmp, fsync'ed, then renamed over DIR/checkpoint.bin, so a reader
+// sees the previous checkpoint or the new one, never a torn file.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scene.hpp"
+
+namespace ale {
+class GeneralizedAlpha;
+class Model;
+}  // namespace ale
+
+namespace ale::scenes {
+
+/// A checkpoint file that cannot be used (missing, torn, wrong version, checksum mismatch).
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Checkpoint {
+  static constexpr std::uint32_t kVersion = 1;
+
+  // ---- the scene (filled by the scene) ----
+  std::string scene;
+  std::vector<std::pair<std::string, std::string>> parameters;  ///< ParamSet::resolved()
+  long step = 0;     ///< steps of the scene's loop completed (the next one is step + 1)
+  double t = 0.0;    ///< simulated time of the state
+  Eigen::VectorXd q, v, a;  ///< Model global coordinates, velocities, accelerations
+  // generalized-α history in unknown space (GeneralizedAlpha::Reset) and its step controller
+  double ga_time = 0.0, ga_next_step = 0.0;
+  Eigen::VectorXd ga_qdd, ga_pseudo, ga_lambda;
+  std::vector<double> layers;  ///< moving beams: material coordinates of the node layers
+  /// A scene's own running values (damping work, maxima, ...), by name.
+  std::vector<std::pair<std::string, double>> values;
+
+  // ---- the recorder (filled by the recorder) ----
+  std::vector<std::string> columns;
+  long rows = 0;               ///< history.csv data rows written
+  long history_bytes = 0;      ///< size of history.csv after them (header included)
+  std::vector<double> last_row;
+  long steps = 0, newton_iterations = 0;
+  double wall_time_s = 0.0;
+  double next_checkpoint_t = 0.0;  ///< simulated time at which the next periodic one is due
+  std::vector<Event> events;
+  struct Result {
+    std::string key;
+    bool is_text = false;
+    double number = 0.0;
+    std::string text;
+  };
+  std::vector<Result> results;
+
+  /// The running value `name` (throws CheckpointError if the checkpoint has none).
+  double value(const std::string& name) const;
+};
+
+/// Serialises `c` to `path` atomically (path + ".tmp", fsync, rename). Throws std::runtime_error.
+void WriteCheckpoint(const std::string& path, const Checkpoint& c);
+/// Reads and verifies (magic, version, byte order, size, checksum). Throws CheckpointError.
+Checkpoint ReadCheckpoint(const std::string& path);
+
+/// The file name of the checkpoint inside a run directory.
+inline const char* CheckpointFileName() { return "checkpoint.bin"; }
+
+/// Fills the state part of `c` (step, t, Model q/v/a, the integrator's history).
+void CaptureState(const Model& m, const GeneralizedAlpha& ga, long step, Checkpoint* c);
+/// Puts a checkpointed state back: the Model's q, v, a, then GeneralizedAlpha::Reset with the
+/// stored history and the controller's next sub-step. The model must have been built as at the
+/// checkpoint (same coordinates and unknowns); throws CheckpointError naming what differs.
+void RestoreState(const Checkpoint& c, Model* m, GeneralizedAlpha* ga);
+
+}  // namespace ale::scenes
