@@ -7,6 +7,8 @@
 #include <Eigen/Geometry>
 
 #include "ale/loads.hpp"
+#include "ale/remesh.hpp"
+#include "run_output.hpp"
 #include "ale/static_solver.hpp"
 #include "scene_common.hpp"
 
@@ -70,6 +72,68 @@ bridge::StepperOptions StepperOptionsFrom(const ParamSet& p) {
   o.integrator.newton = NewtonOptionsFrom(p);
   o.max_step = p.real("dt");
   return o;
+}
+
+void BoundaryRemesh::operator()(bridge::RemeshRequest& req) {
+  const Model& m = *req.model;
+  const BoxMesh& mesh = m.mesh(0);
+  const int n = mesh.num_layers();
+  std::vector<double> h(n);
+  for (int l = 0; l < n; ++l) h[l] = m.q()[m.body_offset(0) + mesh.layer_coordinate(l)];
+  const double lb = h[n - 1] - h[n - 2];
+  std::vector<double> nl = h;
+  std::vector<int> src;
+  Event e;
+  if (lb > L_max) {
+    nl.insert(nl.end() - 1, h[n - 2] + nominal);
+    for (int l = 0; l < n - 1; ++l) src.push_back(l);
+    src.push_back(-1);
+    src.push_back(n - 1);
+    e.kind = "insert";
+    e.detail = "boundary element of " + FormatReal(lb) + " m split at h = " + FormatReal(h[n - 2] + nominal);
+  } else if (lb < L_min && n > 3) {
+    nl.erase(nl.end() - 2);
+    for (int l = 0; l < n - 2; ++l) src.push_back(l);
+    src.push_back(n - 1);
+    e.kind = "remove";
+    e.detail = "boundary element of " + FormatReal(lb) + " m merged with its neighbour (layer at h = " +
+               FormatReal(h[n - 2]) + " removed)";
+  } else {
+    return;
+  }
+  auto next = build(nl);
+  const TransferHistory th = TransferBodyState(m, TransferHistory{req.qdd, req.a_pseudo}, 0, src, next.get());
+  next->Finalize();
+  if (e.kind == "remove") {
+    // Relax the layer before the guide and the guide layer's axial slopes (RelaxCoordinates).
+    const BoxMesh& nm = next->mesh(0);
+    const int last = nm.num_layers() - 1;
+    std::vector<int> coords;
+    for (int node : nm.LayerNodes(last - 1))
+      for (int k = 0; k < 12; ++k) coords.push_back(next->body_offset(0) + nm.node_coordinate(node, k));
+    for (int node : nm.LayerNodes(last))
+      for (int k = 9; k < 12; ++k) coords.push_back(next->body_offset(0) + nm.node_coordinate(node, k));
+    RelaxCoordinates(next.get(), req.t, coords);
+  }
+  // Same instant, same rigid state: the jump is the flexible bodies' energy.
+  max_energy_jump = std::max(max_energy_jump, std::abs(next->CalcEnergies().total() - m.CalcEnergies().total()));
+  req.new_model = std::move(next);
+  req.new_qdd = th.qdd;
+  req.new_a_pseudo = th.a_pseudo;
+  e.t = req.t;
+  e.n_elements = static_cast<int>(nl.size()) - 1;
+  if (rec) rec->AddEvent(e);
+}
+
+double SmoothSpinUpMotion::Eval(double t, int k) const {
+  if (T_ <= 0.0 || t >= T_) {
+    const double t0 = T_ > 0 ? T_ / 2 : 0.0;
+    return k == 0 ? omega_ * (t - t0) : k == 1 ? omega_ : 0.0;
+  }
+  const double w = 2 * M_PI / T_;
+  return k == 0   ? omega_ / T_ * (t * t / 2 + (std::cos(w * t) - 1) / (w * w))
+         : k == 1 ? omega_ / T_ * (t - std::sin(w * t) / w)
+                  : omega_ / T_ * (1 - std::cos(w * t));
 }
 
 std::vector<double> CoupledEnergyValues(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,

@@ -33,6 +33,37 @@ void SetRigidRotationVelocity(Model* model, int body, const Vec3& omega);
 
 bridge::StepperOptions StepperOptionsFrom(const ParamSet& p);
 
+/// The smooth spin-up law of Kane, Ryan & Banerjee (1987), a mobilizer angle prescribed at
+/// position level (a Simbody Motion::Custom implementation, exact first and second derivatives):
+///   θ = (Ω/T)(t²/2 + (T/2π)²(cos(2πt/T) − 1))  for t ≤ T,   θ = Ω(t − T/2)  after;
+/// T = 0 gives the constant rate θ = Ω t.
+class SmoothSpinUpMotion : public SimTK::Motion::Custom::Implementation {
+ public:
+  SmoothSpinUpMotion(double omega, double T) : omega_(omega), T_(T) {}
+  Implementation* clone() const override { return new SmoothSpinUpMotion(*this); }
+  SimTK::Motion::Level getLevel(const SimTK::State&) const override { return SimTK::Motion::Position; }
+  void calcPrescribedPosition(const SimTK::State& s, int, SimTK::Real* q) const override { *q = Eval(s.getTime(), 0); }
+  void calcPrescribedPositionDot(const SimTK::State& s, int, SimTK::Real* q) const override { *q = Eval(s.getTime(), 1); }
+  void calcPrescribedPositionDotDot(const SimTK::State& s, int, SimTK::Real* q) const override { *q = Eval(s.getTime(), 2); }
+  /// θ (k = 0), θ̇ (k = 1), θ̈ (k = 2) at t.
+  double Eval(double t, int k) const;
+
+ private:
+  double omega_, T_;
+};
+
+/// Boundary elements at the body's last layer (the exit guide), seed §3, Fig. 2: after a step the
+/// last element is split at h_prev + nominal when longer than L_max, or merged with its neighbour
+/// when shorter than L_min (at least two elements are kept); `build` makes the model for a layer
+/// list; state and history move over with TransferBodyState. Events go to the recorder.
+struct BoundaryRemesh {
+  double L_max = 0.9, L_min = 0.3, nominal = 0.6;
+  std::function<std::unique_ptr<Model>(const std::vector<double>& layers)> build;
+  Recorder* rec = nullptr;
+  double max_energy_jump = 0.0;  ///< |ΔE| of the flexible energy at an event [J]
+  void operator()(bridge::RemeshRequest& req);
+};
+
 /// E_kin, E_strain, E_grav, E_total, E_damp of the coupled system (rigid kinetic and potential
 /// energies from Simbody, flexible ones from the model; E_damp = 0: these scenes have no damping).
 std::vector<double> CoupledEnergyValues(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,

@@ -17,46 +17,6 @@ namespace {
 
 using SimTK::MobilizedBody;
 
-/// θ(t) of the spin-up law (Kane, Ryan & Banerjee 1987, Eq. 60): a smooth start to Ω_s in T.
-struct SpinUpLaw {
-  double omega_s = 6.0, T = 15.0;
-  void Eval(double t, double* th, double* w, double* a) const {
-    const double k = 2 * M_PI / T;
-    if (t <= T) {
-      *th = omega_s / T * (t * t / 2 + (1 / (k * k)) * (std::cos(k * t) - 1));
-      *w = omega_s / T * (t - std::sin(k * t) / k);
-      *a = omega_s / T * (1 - std::cos(k * t));
-    } else {
-      *th = omega_s * (t - T / 2);
-      *w = omega_s;
-      *a = 0.0;
-    }
-  }
-};
-
-/// Prescribes the pin angle of the hub (Motion at position level, with exact derivatives).
-class SpinUpMotion : public SimTK::Motion::Custom::Implementation {
- public:
-  explicit SpinUpMotion(SpinUpLaw law) : law_(law) {}
-  Implementation* clone() const override { return new SpinUpMotion(*this); }
-  SimTK::Motion::Level getLevel(const SimTK::State&) const override { return SimTK::Motion::Position; }
-  void calcPrescribedPosition(const SimTK::State& s, int, SimTK::Real* q) const override {
-    double w, a;
-    law_.Eval(s.getTime(), q, &w, &a);
-  }
-  void calcPrescribedPositionDot(const SimTK::State& s, int, SimTK::Real* qd) const override {
-    double th, a;
-    law_.Eval(s.getTime(), &th, qd, &a);
-  }
-  void calcPrescribedPositionDotDot(const SimTK::State& s, int, SimTK::Real* qdd) const override {
-    double th, w;
-    law_.Eval(s.getTime(), &th, &w, qdd);
-  }
-
- private:
-  SpinUpLaw law_;
-};
-
 std::vector<ParamSpec> BeamParams(const std::string& L, const std::string& W, const std::string& H, const std::string& E,
                                   const std::string& rho) {
   return {
@@ -105,8 +65,7 @@ class SpinUpScene : public Scene {
     hub_body.addDecoration(SimTK::Transform(SimTK::Rotation(M_PI / 2, SimTK::XAxis)),
                            SimTK::DecorativeCylinder(std::max(0.05, R), 0.05).setColor(SimTK::Gray));
     MobilizedBody::Pin hub(matter.Ground(), SimTK::Transform(), hub_body, SimTK::Transform());
-    SpinUpLaw law{p.real("omega_s"), p.real("T")};
-    SimTK::Motion::Custom motion(hub, new SpinUpMotion(law));
+    SimTK::Motion::Custom motion(hub, new SmoothSpinUpMotion(p.real("omega_s"), p.real("T")));
 
     BeamSpec bs = BeamSpecFrom(p);
     bs.root = Vec3(R, 0, 0);
@@ -235,12 +194,14 @@ class FreeSpinScene : public Scene {
 }  // namespace
 
 std::unique_ptr<Scene> MakeHubDeployScene();  // scene_bridge_deploy.cpp
+std::unique_ptr<Scene> MakeCraneScene();      // scene_crane.cpp
 
 std::vector<std::unique_ptr<Scene>> MakeBridgeScenes() {
   std::vector<std::unique_ptr<Scene>> v;
   v.push_back(std::make_unique<SpinUpScene>());
   v.push_back(std::make_unique<FreeSpinScene>());
   v.push_back(MakeHubDeployScene());
+  v.push_back(MakeCraneScene());
   return v;
 }
 

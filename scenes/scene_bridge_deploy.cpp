@@ -55,37 +55,6 @@ std::unique_ptr<Model> BuildBeam(const HubDeployConfig& c, const std::vector<dou
   return m;
 }
 
-std::vector<double> CurrentLayers(const Model& m) {
-  std::vector<double> h(m.mesh(0).num_layers());
-  for (int l = 0; l < m.mesh(0).num_layers(); ++l) h[l] = m.q()[m.mesh(0).layer_coordinate(l)];
-  return h;
-}
-
-/// Smooth spin-up to Ω in T (θ̇ = Ω(t − T sin(2πt/T)/2π)/T, as in spinup), or constant Ω from 0.
-class RateMotion : public SimTK::Motion::Custom::Implementation {
- public:
-  RateMotion(double omega, double T) : omega_(omega), T_(T) {}
-  Implementation* clone() const override { return new RateMotion(*this); }
-  SimTK::Motion::Level getLevel(const SimTK::State&) const override { return SimTK::Motion::Position; }
-  void calcPrescribedPosition(const SimTK::State& s, int, SimTK::Real* q) const override { Eval(s.getTime(), q, 0); }
-  void calcPrescribedPositionDot(const SimTK::State& s, int, SimTK::Real* q) const override { Eval(s.getTime(), q, 1); }
-  void calcPrescribedPositionDotDot(const SimTK::State& s, int, SimTK::Real* q) const override { Eval(s.getTime(), q, 2); }
-
- private:
-  void Eval(double t, double* out, int k) const {
-    if (T_ <= 0.0 || t >= T_) {
-      const double t0 = T_ > 0 ? T_ / 2 : 0.0;
-      *out = k == 0 ? omega_ * (t - t0) : k == 1 ? omega_ : 0.0;
-      return;
-    }
-    const double w = 2 * M_PI / T_;
-    *out = k == 0 ? omega_ / T_ * (t * t / 2 + (std::cos(w * t) - 1) / (w * w))
-           : k == 1 ? omega_ / T_ * (t - std::sin(w * t) / w)
-                    : omega_ / T_ * (1 - std::cos(w * t));
-  }
-  double omega_, T_;
-};
-
 class HubDeployScene : public Scene {
  public:
   std::string name() const override { return "hub_deploy"; }
@@ -163,7 +132,7 @@ class HubDeployScene : public Scene {
                            SimTK::DecorativeCylinder(0.15, 0.08).setColor(SimTK::Gray));
     SimTK::MobilizedBody::Pin hub(matter.Ground(), SimTK::Transform(), hub_body, SimTK::Transform());
     std::unique_ptr<SimTK::Motion::Custom> motion;
-    if (driven) motion = std::make_unique<SimTK::Motion::Custom>(hub, new RateMotion(w0, p.real("hub_spin_up")));
+    if (driven) motion = std::make_unique<SimTK::Motion::Custom>(hub, new SmoothSpinUpMotion(w0, p.real("hub_spin_up")));
 
     std::vector<double> layers(n0 + 1);
     for (int l = 0; l <= n0; ++l) layers[l] = c.L0 * l / n0;
@@ -178,33 +147,14 @@ class HubDeployScene : public Scene {
     bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
     stepper.initialize(s);
     const double rhoA = c.mat.rho * c.width * c.thickness;
-    double max_jump = 0, max_mass_err = 0;
-    stepper.setEventHook([&](bridge::RemeshRequest& req) {
-      const Model& m = *req.model;
-      std::vector<double> h = CurrentLayers(m);
-      const int n = static_cast<int>(h.size());
-      if (h[n - 1] - h[n - 2] <= c.L_max || h[n - 1] > L_total + 1e-12) return;
-      std::vector<double> nl = h;
-      nl.insert(nl.end() - 1, h[n - 2] + c.nominal);
-      auto next = BuildBeam(c, nl);
-      std::vector<int> src(nl.size());
-      for (int l = 0; l < n - 1; ++l) src[l] = l;
-      src[n - 1] = -1;
-      src[n] = n - 1;
-      const TransferHistory th = TransferBodyState(m, TransferHistory{req.qdd, req.a_pseudo}, 0, src, next.get());
-      next->Finalize();
-      // Same instant, same rigid state: the jump is the flexible energy's.
-      max_jump = std::max(max_jump, std::abs(next->CalcEnergies().total() - m.CalcEnergies().total()));
-      req.new_model = std::move(next);
-      req.new_qdd = th.qdd;
-      req.new_a_pseudo = th.a_pseudo;
-      Event e;
-      e.t = req.t;
-      e.kind = "insert";
-      e.n_elements = n;  // n layers → n elements after the split
-      e.detail = "boundary element of " + FormatReal(h[n - 1] - h[n - 2]) + " m split at h = " + FormatReal(h[n - 2] + c.nominal);
-      rec.AddEvent(e);
-    });
+    double max_mass_err = 0;
+    BoundaryRemesh remesh;
+    remesh.L_max = c.L_max;
+    remesh.L_min = 0.0;  // deploying: no merges
+    remesh.nominal = c.nominal;
+    remesh.build = [&c](const std::vector<double>& layers) { return BuildBeam(c, layers); };
+    remesh.rec = &rec;
+    stepper.setEventHook([&remesh](bridge::RemeshRequest& req) { remesh(req); });
 
     BeamSensors tip;
     tip.width = c.width;
@@ -240,7 +190,7 @@ class HubDeployScene : public Scene {
     RunCoupled(system, flex, stepper, p, rec, sensors, names, t_end);
     rec.SetResult("Lz0", Lz0);
     rec.SetResult("max_Lz_drift_rel", max_dL / std::max(std::abs(Lz0), 1e-300));
-    rec.SetResult("max_remesh_energy_jump_J", max_jump);
+    rec.SetResult("max_remesh_energy_jump_J", remesh.max_energy_jump);
     rec.SetResult("max_mass_error_kg", max_mass_err);
   }
 };

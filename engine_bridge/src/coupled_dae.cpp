@@ -150,15 +150,17 @@ void CoupledDae::SetRigid(double t, const Eigen::VectorXd& x, const Eigen::Vecto
     // the midpoint rule, q = q_b + N(q_b + ½ N(q_b) Δ) Δ, second order like the integrator.
     SimTK::Vector qm = q;
     qm += 0.5 * dq;
+    mid_ = base_;
     matter_.updQ(mid_) = qm;
+    system_.realize(mid_, Stage::Time);
     if (matter_.getNumQuaternionsInUse(mid_) > 0) matter_.normalizeQuaternions(mid_);
     system_.realize(mid_, Stage::Position);
     matter_.multiplyByN(mid_, false, du, dq);
   }
   q += dq;
   matter_.updQ(s_) = q;
-  if (matter_.getNumQuaternionsInUse(s_) > 0) matter_.normalizeQuaternions(s_);
   system_.realize(s_, Stage::Time);
+  if (matter_.getNumQuaternionsInUse(s_) > 0) matter_.normalizeQuaternions(s_);
   system_.prescribeQ(s_);
   system_.realize(s_, Stage::Position);
   SimTK::Vector& us = matter_.updU(s_);

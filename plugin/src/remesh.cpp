@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include <Eigen/LU>
+
 #include "ale/errors.hpp"
 
 namespace ale {
@@ -85,6 +87,45 @@ TransferHistory TransferBodyState(const Model& from, const TransferHistory& fh, 
   to->upd_v() = v;
   to->upd_a() = th.qdd;
   return th;
+}
+
+int RelaxCoordinates(Model* model, double t, const std::vector<int>& coords, int max_iterations) {
+  ThrowIfNot(model != nullptr, "ale::RelaxCoordinates", "model", 0, "is null");
+  Model& m = *model;
+  if (!m.finalized()) m.Finalize();
+  std::vector<int> g2u(m.num_coordinates(), -1);
+  for (int i = 0; i < m.num_unknowns(); ++i) g2u[m.unknown_to_global()[i]] = i;
+  std::vector<int> sel;
+  for (int c : coords) {
+    ThrowIfNot(c >= 0 && c < m.num_coordinates() && g2u[c] >= 0, "ale::RelaxCoordinates", "coordinate", c,
+               "is not a free coordinate of the model");
+    sel.push_back(g2u[c]);
+  }
+  Eigen::VectorXd q, v, a;
+  m.GetState(&q, &v, &a);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(q.size()), lam = Eigen::VectorXd::Zero(m.num_multipliers());
+  const int ns = static_cast<int>(sel.size());
+  int it = 0;
+  for (; it < max_iterations && ns > 0; ++it) {
+    Eigen::VectorXd r, phi;
+    SparseMatrix A;
+    m.Evaluate(t, q, zero, zero, lam, 0.0, 0.0, 1.0, &r, &phi, &A, nullptr);
+    Eigen::MatrixXd K(ns, ns);
+    Eigen::VectorXd b(ns);
+    for (int i = 0; i < ns; ++i) {
+      b[i] = -r[sel[i]];
+      for (int j = 0; j < ns; ++j) K(i, j) = A.coeff(sel[i], sel[j]);
+    }
+    const Eigen::VectorXd d = K.lu().solve(b);
+    if (!d.allFinite()) break;
+    for (int i = 0; i < ns; ++i) q[sel[i]] += d[i];
+    if (d.lpNorm<Eigen::Infinity>() < 1e-14) {
+      ++it;
+      break;
+    }
+  }
+  m.SetState(t, q, v, a);
+  return it;
 }
 
 }  // namespace ale

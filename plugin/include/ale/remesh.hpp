@@ -25,4 +25,12 @@ struct TransferHistory {
 TransferHistory TransferBodyState(const Model& from, const TransferHistory& from_history, int body,
                                   const std::vector<int>& layer_source, Model* to);
 
+/// Merges leave the surviving nodes describing the old two-element field only approximately; in
+/// the stiff axial direction a ~1e-5 m mismatch is a strain-energy spike. This removes it: a few
+/// Newton iterations of statics (zero velocities and accelerations in the residual) on the global
+/// coordinates `coords` only (each must be a free coordinate), every other coordinate held —
+/// the local, spurious strain goes, the global shape and all velocities stay.
+/// Returns the number of iterations done (stops early when the update is below 1e-14 m).
+int RelaxCoordinates(Model* model, double t, const std::vector<int>& coords, int max_iterations = 3);
+
 }  // namespace ale
