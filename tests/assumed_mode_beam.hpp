@@ -20,6 +20,7 @@ namespace ale_test {
 struct AssumedModeBeam {
   double L = 10, EI = 1.4e4, rhoA = 1.2, r = 0;
   int modes = 4;
+  bool stiffening = true;  ///< false: drop G (the linear model that diverges above ω₁)
 
   static double Beta(int i) {
     static const double b[] = {1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349, 14.1371683910, 17.2787595320};
@@ -75,7 +76,7 @@ struct AssumedModeBeam {
       rate(t, &w, &a);
       Eigen::VectorXd d(2 * modes);
       d.head(modes) = s.tail(modes);
-      d.tail(modes) = Minv * (-(K + w * w * (G - M)) * s.head(modes) - a * b);
+      d.tail(modes) = Minv * (-(K + w * w * ((stiffening ? G : Eigen::MatrixXd::Zero(modes, modes)) - M)) * s.head(modes) - a * b);
       return d;
     };
     std::vector<double> out;

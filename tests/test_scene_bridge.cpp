@@ -60,4 +60,99 @@ TEST_F(SceneBridge, FreeSpinConservesAngularMomentumAndEnergy) {
   EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
 }
 
+TEST_F(SceneBridge, SpinUpStaysBoundedAndFollowsTheAssumedModeModel) {
+  // Kane, Ryan & Banerjee (1987): Ω_s = 6 rad/s exceeds the first chordwise frequency
+  // (3.8 rad/s), so a model without geometric stiffening diverges; with it the tip deflection
+  // stays bounded. The reference is the assumed-mode model with centrifugal stiffening
+  // (tests/assumed_mode_beam.hpp, 4 cantilever modes, RK4) — an independent small-deflection
+  // model; the ANCF solid is fully nonlinear. Over t ≤ 20 s the tip deflection is O(0.1 m) on a
+  // 10 m beam, where the two should agree to a few per cent of the peak.
+  const auto r = ale_test::RunSceneInDir("spinup", {{"output_every", "1"}}, dir_);
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const std::vector<double> t = r.history.column("t"), v = r.history.column("tip_chordwise");
+  ale_test::AssumedModeBeam ref;  // L = 10, EI = 1.4e4, ρA = 1.2 (the scene's defaults)
+  const double Om = 6, T = 15;
+  const auto rate = [&](double tt, double* w, double* a) {
+    const double k = 2 * M_PI / T;
+    *w = tt <= T ? Om / T * (tt - std::sin(k * tt) / k) : Om;
+    *a = tt <= T ? Om / T * (1 - std::cos(k * tt)) : 0.0;
+  };
+  const std::vector<double> v_ref = ref.TipDeflection(rate, t);
+  double peak = 0, peak_ref = 0, err = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    peak = std::max(peak, std::abs(v[i]));
+    peak_ref = std::max(peak_ref, std::abs(v_ref[i]));
+    err = std::max(err, std::abs(v[i] - v_ref[i]));
+  }
+  std::printf("spinup: peak |tip_chordwise| %.4f m (assumed modes %.4f m), max difference %.4f m\n", peak, peak_ref, err);
+  EXPECT_GT(peak_ref, 0.05);
+  EXPECT_NEAR(peak, peak_ref, 0.05 * peak_ref);
+  EXPECT_LT(err, 0.1 * peak_ref);
+  // Without the stiffening term the same reference model diverges: the bound above is not vacuous.
+  ale_test::AssumedModeBeam soft;
+  soft.stiffening = false;
+  const std::vector<double> v_soft = soft.TipDeflection(rate, {20.0});
+  EXPECT_GT(std::abs(v_soft[0]), 10 * peak_ref);
+  EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
+}
+
+TEST_F(SceneBridge, CraneGuideCarriesTheWeightAndMergesCleanly) {
+  // After the hoisting speed has ramped up (t > 1.5 s) the payload rises at a constant speed and
+  // swings by less than 0.03 rad, so the guide's vertical reaction on the strip is the weight
+  // hanging below it, (m_p + ρ A ℓ(t)) g, to O(swing² + axial vibration). The
+  // boundary element reaches L_min at t = 3.5 s and is merged (one "remove" event); after the
+  // local static relaxation the energy jump was measured at 1.0e-4 J: bound 1e-3 J.
+  const auto r = ale_test::RunSceneInDir("crane", {{"t_end", "4"}}, dir_);
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const double rhoA = 7850 * 0.05 * 0.005, m_p = 20, g = 9.81;
+  const auto t = r.history.column("t"), len = r.history.column("length"), fy = r.history.column("guide_force_y");
+  const auto mass = r.history.column("mass");
+  // The merge at 3.5 s starts an axial vibration of the strip (measured 1.2 % of the weight in
+  // the next 0.1 s, below 0.5 % after 0.2 s): rows in [3.5, 3.8] get a 3 % bound, the others 1 %
+  // (measured 0.3 %).
+  double worst = 0, worst_merge = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    EXPECT_NEAR(mass[i], rhoA * len[i], 1e-9) << "t = " << t[i];
+    if (t[i] < 1.5) continue;
+    const double W = (m_p + rhoA * len[i]) * g;
+    double& w = (t[i] >= 3.5 && t[i] <= 3.8) ? worst_merge : worst;
+    w = std::max(w, std::abs(fy[i] - W) / W);
+  }
+  std::printf("crane: guide force vs hanging weight, max relative difference %.2e (%.2e after the merge)\n", worst,
+              worst_merge);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(worst_merge, 0.03);
+  int removes = 0;
+  for (const auto& e : r.summary["events"])
+    if (e["kind"] == "remove") ++removes;
+  EXPECT_EQ(removes, 1);
+  EXPECT_LT(double(r.summary["results"]["max_remesh_energy_jump_J"]), 1e-3);
+  EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
+}
+
+TEST_F(SceneBridge, HubDeployOnAFreeHubConservesAngularMomentum) {
+  // A free hub (J = 5 kg m², 1 rad/s) deploys the beam at 0.1 m/s: nothing external acts about
+  // the pin, so L_z is conserved and the hub slows down as the beam's inertia grows. Independent
+  // check: the beam stays nearly straight (tip deflection ~1e-3 m), so ω ≈ L_z0 / (J + I_beam(ℓ))
+  // with the straight beam's I = ρ A ℓ³/3 + ρ ℓ W H³/12 (the section term is < 1e-5 of it).
+  // Measured: L_z drift 2.1e-4 relative (the step after the split; see README), ω within 0.3 %.
+  const auto r = ale_test::RunSceneInDir("hub_deploy", {{"t_end", "4"}}, dir_);
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  EXPECT_LT(double(r.summary["results"]["max_Lz_drift_rel"]), 5e-4);
+  int inserts = 0;
+  for (const auto& e : r.summary["events"])
+    if (e["kind"] == "insert") ++inserts;
+  EXPECT_EQ(inserts, 1);
+  EXPECT_LT(double(r.summary["results"]["max_remesh_energy_jump_J"]), 1e-9);
+  const double rhoA = 2738.6 * 0.154 * 0.00952, J = 5;
+  const double Lz0 = r.summary["results"]["Lz0"];
+  const auto len = r.history.column("length"), rate = r.history.column("hub_rate");
+  for (size_t i = 0; i < len.size(); ++i) {
+    const double w_rigid = Lz0 / (J + rhoA * std::pow(len[i], 3) / 3);
+    EXPECT_NEAR(rate[i], w_rigid, 0.01 * w_rigid) << "length " << len[i];
+  }
+  EXPECT_LT(rate.back(), 0.8 * rate.front());
+  EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
+}
+
 }  // namespace
