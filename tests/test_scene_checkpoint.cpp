@@ -266,37 +266,46 @@ TEST_F(SceneCheckpoint, MovingBeamResumeAcrossInsertAndRemoveEqualsUninterrupted
 }
 
 // SIGINT part-way: exit 130, a checkpoint at the stop; `resume` then finishes the run, equal to
-// an uninterrupted one.
+// an uninterrupted one (pendulum: RunDynamics; deploy: the moving-beam loop, before its split).
 TEST_F(SceneCheckpoint, InterruptWritesCheckpointAndResumeFinishesTheRun) {
-  const std::map<std::string, std::string> set{{"t_end", "3"}, {"elements", "1"}};
-  ASSERT_EQ(RunCli("pendulum", set, dir_ / "ref"), 0);
-  const fs::path out = dir_ / "b";
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int devnull = ::open("/dev/null", O_RDWR);
-    ::dup2(devnull, 0), ::dup2(devnull, 1), ::dup2(devnull, 2);
-    const std::string o = out.string();
-    ::execl(ALE_SCENE_BIN, ALE_SCENE_BIN, "run", "pendulum", "--set", "t_end=3", "--set", "elements=1", "--out", o.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
+  const std::vector<std::pair<std::string, std::map<std::string, std::string>>> cases = {
+      {"pendulum", {{"t_end", "3"}, {"elements", "1"}}},
+      {"deploy", {{"speed", "0.5"}, {"t_end", "0.7"}, {"dt", "5e-3"}, {"output_every", "1"}}},
+  };
+  for (const auto& [scene, set] : cases) {
+    ASSERT_EQ(RunCli(scene, set, dir_ / (scene + "_ref")), 0) << scene;
+    const fs::path out = dir_ / (scene + "_b");
+    std::vector<std::string> args{ALE_SCENE_BIN, "run", scene};
+    for (const auto& [k, v] : set) args.insert(args.end(), {"--set", k + "=" + v});
+    args.insert(args.end(), {"--out", out.string()});
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int devnull = ::open("/dev/null", O_RDWR);
+      ::dup2(devnull, 0), ::dup2(devnull, 1), ::dup2(devnull, 2);
+      ::execv(ALE_SCENE_BIN, argv.data());
+      ::_exit(127);
+    }
+    for (int i = 0; i < 6000 && Lines(out / "history.csv").size() < 20; ++i) ::usleep(5000);
+    ::kill(pid, SIGINT);
+    int raw = 0;
+    ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
+    ASSERT_TRUE(WIFEXITED(raw)) << scene;
+    ASSERT_EQ(WEXITSTATUS(raw), 130) << scene;
+    const json sum = json::parse(std::ifstream(out / "summary.json"));
+    EXPECT_EQ(sum["status"], "interrupted");
+    EXPECT_NE(sum["message"].get<std::string>().find("ale_scene resume"), std::string::npos) << sum["message"];
+    ASSERT_TRUE(fs::exists(out / "checkpoint.bin")) << scene;
+    const Checkpoint ck = ale::scenes::ReadCheckpoint((out / "checkpoint.bin").string());
+    EXPECT_LT(ck.t, std::stod(set.at("t_end"))) << scene;
+    EXPECT_EQ(ck.rows, sum["history_rows"].get<long>()) << scene;  // the checkpoint is at the stop
+    std::string err;
+    ASSERT_EQ(Cli({"resume", out.string()}, &err), 0) << scene << ": " << err;
+    ExpectSameRun(dir_ / (scene + "_ref"), out);
   }
-  for (int i = 0; i < 6000 && Lines(out / "history.csv").size() < 20; ++i) ::usleep(5000);
-  ::kill(pid, SIGINT);
-  int raw = 0;
-  ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
-  ASSERT_TRUE(WIFEXITED(raw));
-  ASSERT_EQ(WEXITSTATUS(raw), 130);
-  const json sum = json::parse(std::ifstream(out / "summary.json"));
-  EXPECT_EQ(sum["status"], "interrupted");
-  EXPECT_NE(sum["message"].get<std::string>().find("ale_scene resume"), std::string::npos) << sum["message"];
-  ASSERT_TRUE(fs::exists(out / "checkpoint.bin"));
-  const Checkpoint ck = ale::scenes::ReadCheckpoint((out / "checkpoint.bin").string());
-  EXPECT_LT(ck.t, 3.0);
-  EXPECT_EQ(ck.rows, sum["history_rows"].get<long>());  // the checkpoint is at the stop
-  std::string err;
-  ASSERT_EQ(Cli({"resume", out.string()}, &err), 0) << err;
-  ExpectSameRun(dir_ / "ref", out);
 }
 
 // Scenes without checkpoints refuse `resume` with status 2 and say why; so does a directory
