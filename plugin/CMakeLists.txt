@@ -22,13 +22,31 @@ target_compile_definitions(ale_plugin PRIVATE ALE_VERSION_STRING="${PROJECT_VERS
 ale_enable_ndebug(ale_plugin)
 ale_warnings(ale_plugin)
 
+# Parallel element loop of Model::Evaluate (Model::SetThreads, scene parameter `threads`).
+# Plain flags rather than the imported target, so that the exported package needs no
+# find_dependency(OpenMP). Without OpenMP the loop runs serially.
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_compile_options(ale_plugin PRIVATE ${OpenMP_CXX_FLAGS})
+  # Eigen would otherwise run its own matrix products multi-threaded under -fopenmp (inside
+  # the element kernels and the block LU); the threads belong to the element loop only.
+  target_compile_definitions(ale_plugin PRIVATE EIGEN_DONT_PARALLELIZE)
+  target_link_options(ale_plugin PUBLIC ${OpenMP_CXX_FLAGS})
+endif()
+
 if(ALE_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native ALE_HAVE_MARCH_NATIVE)
   if(ALE_HAVE_MARCH_NATIVE)
-    target_compile_options(ale_plugin PRIVATE -march=native)
+    # PUBLIC: every consumer is compiled for the same instruction set. Eigen's kernels are
+    # templates instantiated in every translation unit that uses them; with -march=native in
+    # some and not in others the linker keeps one weak copy of e.g. triangular_solve_matrix
+    # (AVX-512 packing, 24-row panels) while an inlined caller compiled for SSE sized its
+    # blocking buffers: measured as a stack-buffer overflow inside SparseLU (ASan) and a
+    # segfault of `spinup`. One ISA for the whole build removes the mix.
+    target_compile_options(ale_plugin PUBLIC -march=native)
 
-    # Eigen ABI guard.  -march=native is applied to this library only, but
+    # Eigen ABI guard (kept for consumers that still mix flags).  Historically -march=native was applied to this library only, but
     # Eigen's static and heap alignment depend on the SIMD level (AVX-512: 64,
     # AVX: 32, SSE: 16 bytes).  Mixing them changes the layout of fixed-size
     # Eigen members and makes a VectorXd allocated here (hand-made aligned

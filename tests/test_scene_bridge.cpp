@@ -65,8 +65,9 @@ TEST_F(SceneBridge, SpinUpStaysBoundedAndFollowsTheAssumedModeModel) {
   // (3.8 rad/s), so a model without geometric stiffening diverges; with it the tip deflection
   // stays bounded. The reference is the assumed-mode model with centrifugal stiffening
   // (tests/assumed_mode_beam.hpp, 4 cantilever modes, RK4) — an independent small-deflection
-  // model; the ANCF solid is fully nonlinear. Over t ≤ 20 s the tip deflection is O(0.1 m) on a
-  // 10 m beam, where the two should agree to a few per cent of the peak.
+  // model; the ANCF solid is fully nonlinear. The peak tip deflection is 0.57 m on a 10 m beam
+  // (measured: 0.5736 m against 0.5743 m, largest difference over the run 0.8 mm); bounds 2 %
+  // of the peak, 3 % for the whole history.
   const auto r = ale_test::RunSceneInDir("spinup", {{"output_every", "1"}}, dir_);
   ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
   const std::vector<double> t = r.history.column("t"), v = r.history.column("tip_chordwise");
@@ -86,8 +87,8 @@ TEST_F(SceneBridge, SpinUpStaysBoundedAndFollowsTheAssumedModeModel) {
   }
   std::printf("spinup: peak |tip_chordwise| %.4f m (assumed modes %.4f m), max difference %.4f m\n", peak, peak_ref, err);
   EXPECT_GT(peak_ref, 0.05);
-  EXPECT_NEAR(peak, peak_ref, 0.05 * peak_ref);
-  EXPECT_LT(err, 0.1 * peak_ref);
+  EXPECT_NEAR(peak, peak_ref, 0.02 * peak_ref);
+  EXPECT_LT(err, 0.03 * peak_ref);
   // Without the stiffening term the same reference model diverges: the bound above is not vacuous.
   ale_test::AssumedModeBeam soft;
   soft.stiffening = false;
