@@ -50,3 +50,16 @@ for name in ("deploy", "retract"):
     ev = ", ".join(f"{e['t']:.2f}: {e['kind']} -> {e['n_elements']}" for e in d.get("events", []))
     print(f"| {name} | {d['status']} | {d['wall_time_s']:.1f} | {d['steps']} | {fin.get('length', float('nan')):.3f} | "
           f"{int(fin.get('n_elements', 0))} | {ev} | {fin.get('tip_transverse', float('nan')):.5f} |")
+
+print("\n## Simbody bridge (rigid hubs, guides and payloads)\n")
+print("| run | status | wall time [s] | steps | Newton iterations | key results |")
+print("|---|---|---|---|---|---|")
+for name, keys in (("spinup", ("tip_chordwise_min", "tip_chordwise_max", "max_coupling_error_m")),
+                   ("hub_deploy", ("max_Lz_drift_rel", "max_remesh_energy_jump_J", "max_mass_error_kg")),
+                   ("crane", ("max_remesh_energy_jump_J", "max_coupling_error_m"))):
+    d = load(name)
+    if not d:
+        continue
+    r = d.get("results", {})
+    kv = ", ".join(f"{k} = {r[k]:.4g}" for k in keys if k in r)
+    print(f"| {name} | {d['status']} | {d['wall_time_s']:.1f} | {d['steps']} | {d['newton_iterations']} | {kv} |")
