@@ -211,6 +211,14 @@ class PrimitiveCollector : public SimTK::DecorativeGeometryImplementation {
 
 }  // namespace
 
+void AddPedestal(SimTK::SimbodyMatterSubsystem& matter) {
+  SimTK::MobilizedBody& ground = matter.updGround();
+  ground.addBodyDecoration(SimTK::Transform(SimTK::Rotation(M_PI / 2, SimTK::XAxis), SimTK::Vec3(0, 0, -0.5)),
+                           SimTK::DecorativeCylinder(0.04, 0.45).setColor(SimTK::Vec3(0.55)));
+  ground.addBodyDecoration(SimTK::Transform(SimTK::Vec3(0, 0, -0.97)),
+                           SimTK::DecorativeBrick(SimTK::Vec3(0.4, 0.4, 0.03)).setColor(SimTK::Vec3(0.7)));
+}
+
 std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s) {
   std::vector<render::RigidPrimitive> out;
   for (SimTK::MobilizedBodyIndex b(0); b < matter.getNumBodies(); ++b) {

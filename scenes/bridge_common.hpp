@@ -69,6 +69,9 @@ struct BoundaryRemesh {
 std::vector<double> CoupledEnergyValues(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
                                         const SimTK::State& s);
 
+/// Ground decoration for the hub scenes: a grey post below the pin (along −Z) and a base plate.
+void AddPedestal(SimTK::SimbodyMatterSubsystem& matter);
+
 /// The rigid bodies' decorations at the poses of `s` as render primitives.
 std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s);
 

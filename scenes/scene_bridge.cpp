@@ -65,6 +65,7 @@ class SpinUpScene : public Scene {
     hub_body.addDecoration(SimTK::Transform(SimTK::Rotation(M_PI / 2, SimTK::XAxis)),
                            SimTK::DecorativeCylinder(std::max(0.05, R), 0.05).setColor(SimTK::Gray));
     MobilizedBody::Pin hub(matter.Ground(), SimTK::Transform(), hub_body, SimTK::Transform());
+    AddPedestal(matter);
     SimTK::Motion::Custom motion(hub, new SmoothSpinUpMotion(p.real("omega_s"), p.real("T")));
 
     BeamSpec bs = BeamSpecFrom(p);
@@ -141,6 +142,7 @@ class FreeSpinScene : public Scene {
     hub_body.addDecoration(SimTK::Transform(SimTK::Rotation(M_PI / 2, SimTK::XAxis)),
                            SimTK::DecorativeCylinder(0.05, 0.03).setColor(SimTK::Gray));
     MobilizedBody::Pin hub(matter.Ground(), SimTK::Transform(), hub_body, SimTK::Transform());
+    AddPedestal(matter);
     BeamSpec bs = BeamSpecFrom(p);
     Model& model = flex.updModel();
     const int beam = AddBeamAlongX(model, bs, ElementOptionsFrom(p));

@@ -131,6 +131,7 @@ class HubDeployScene : public Scene {
     hub_body.addDecoration(SimTK::Transform(SimTK::Rotation(M_PI / 2, SimTK::XAxis)),
                            SimTK::DecorativeCylinder(0.15, 0.08).setColor(SimTK::Gray));
     SimTK::MobilizedBody::Pin hub(matter.Ground(), SimTK::Transform(), hub_body, SimTK::Transform());
+    AddPedestal(matter);
     std::unique_ptr<SimTK::Motion::Custom> motion;
     if (driven) motion = std::make_unique<SimTK::Motion::Custom>(hub, new SmoothSpinUpMotion(w0, p.real("hub_spin_up")));
 

@@ -158,6 +158,10 @@ class CraneScene : public Scene {
     boom_body.addDecoration(SimTK::Transform(SimTK::Vec3(0, c.boom_height / 2, 0)),
                             SimTK::DecorativeBrick(SimTK::Vec3(0.08, c.boom_height / 2, 0.08)).setColor(SimTK::Orange));
     SimTK::MobilizedBody::Pin boom(matter.Ground(), SimTK::Transform(z_to_y), boom_body, SimTK::Transform(z_to_y));
+    // Ground: a slab under the crane (drawn by --render).
+    const double slab = 1.5 * (c.boom_length + 1);
+    matter.Ground().addBodyDecoration(SimTK::Transform(SimTK::Vec3(0, -0.02, 0)),
+                                      SimTK::DecorativeBrick(SimTK::Vec3(slab, 0.02, slab)).setColor(SimTK::Vec3(0.75)));
     SimTK::Motion::Custom slew(boom, new SmoothSpinUpMotion(p.real("slew_rate"), p.real("slew_spin_up")));
     // Payload: a cube on a free mobilizer, welded to the strip's lower face.
     const double m_p = p.real("payload_mass"), a = p.real("payload_size");

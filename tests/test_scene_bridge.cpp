@@ -57,7 +57,10 @@ TEST_F(SceneBridge, FreeSpinConservesAngularMomentumAndEnergy) {
   // The beam's vibration exchanges angular momentum with the hub: the hub rate does vary.
   const auto [lo, hi] = std::minmax_element(hub_rate.begin(), hub_rate.end());
   EXPECT_GT(*hi - *lo, 0.1);
+  // the couplings hold at every step (the summary's maximum covers all steps, not only rows)
   EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
+  EXPECT_LT(double(r.summary["results"]["max_coupling_error_m"]), 1e-9);
+  EXPECT_LT(double(r.summary["results"]["max_coupling_slope_error"]), 1e-9);
 }
 
 TEST_F(SceneBridge, SpinUpStaysBoundedAndFollowsTheAssumedModeModel) {
@@ -94,7 +97,10 @@ TEST_F(SceneBridge, SpinUpStaysBoundedAndFollowsTheAssumedModeModel) {
   soft.stiffening = false;
   const std::vector<double> v_soft = soft.TipDeflection(rate, {20.0});
   EXPECT_GT(std::abs(v_soft[0]), 10 * peak_ref);
+  // the couplings hold at every step (the summary's maximum covers all steps, not only rows)
   EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
+  EXPECT_LT(double(r.summary["results"]["max_coupling_error_m"]), 1e-9);
+  EXPECT_LT(double(r.summary["results"]["max_coupling_slope_error"]), 1e-9);
 }
 
 TEST_F(SceneBridge, CraneGuideCarriesTheWeightAndMergesCleanly) {
@@ -128,7 +134,10 @@ TEST_F(SceneBridge, CraneGuideCarriesTheWeightAndMergesCleanly) {
     if (e["kind"] == "remove") ++removes;
   EXPECT_EQ(removes, 1);
   EXPECT_LT(double(r.summary["results"]["max_remesh_energy_jump_J"]), 1e-3);
+  // the couplings hold at every step (the summary's maximum covers all steps, not only rows)
   EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
+  EXPECT_LT(double(r.summary["results"]["max_coupling_error_m"]), 1e-9);
+  EXPECT_LT(double(r.summary["results"]["max_coupling_slope_error"]), 1e-9);
 }
 
 TEST_F(SceneBridge, HubDeployOnAFreeHubConservesAngularMomentum) {
@@ -153,7 +162,10 @@ TEST_F(SceneBridge, HubDeployOnAFreeHubConservesAngularMomentum) {
     EXPECT_NEAR(rate[i], w_rigid, 0.01 * w_rigid) << "length " << len[i];
   }
   EXPECT_LT(rate.back(), 0.8 * rate.front());
+  // the couplings hold at every step (the summary's maximum covers all steps, not only rows)
   EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
+  EXPECT_LT(double(r.summary["results"]["max_coupling_error_m"]), 1e-9);
+  EXPECT_LT(double(r.summary["results"]["max_coupling_slope_error"]), 1e-9);
 }
 
 }  // namespace

@@ -179,6 +179,10 @@ void CoupledDae::PrescribedAccelerations(double t) {
 
 Eigen::VectorXd CoupledDae::RigidResidual(const Eigen::VectorXd& a, const Eigen::VectorXd& lam_s,
                                           const Eigen::VectorXd& lam_c, double* scale) {
+  if (s_.getNU() == 0) {  // only Ground (Simbody's residual operators do not accept empty systems)
+    if (scale) *scale = 0.0;
+    return Eigen::VectorXd();
+  }
   system_.realize(s_, Stage::Dynamics);
   SimTK::Vector_<SimTK::SpatialVec> fBody = system_.getRigidBodyForces(s_, Stage::Dynamics);
   const SimTK::Vector& fMob = system_.getMobilityForces(s_, Stage::Dynamics);
