@@ -17,6 +17,10 @@ endforeach()
 if(ALE_NATIVE AND ALE_HAVE_MARCH_NATIVE)
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/bench_peak.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bench_element.cpp
                               PROPERTIES COMPILE_OPTIONS "-march=native")
+  # bench_linear_solvers instantiates Eigen's SparseLU and dense LU itself: built for SSE2 its
+  # copies would replace ale_plugin's (same symbols) and time a slower build of the solvers.
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/bench_linear_solvers.cpp
+                              PROPERTIES COMPILE_OPTIONS "-march=native")
 endif()
 
 # bench_render runs the deploy scene in-process and renders its state (render + PNG frames/s).

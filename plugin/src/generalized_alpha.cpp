@@ -107,7 +107,11 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
   double last_res = 1e300;
   for (int it = 0; it <= opt_.newton.max_iterations; ++it) {
     const bool refactor = since_factor >= opt_.newton.reuse_tangent;
-    sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, refactor ? &A_ : nullptr, &scale);
+    // The iteration matrix is assembled at the first iterate, and at later ones only once the
+    // convergence test has failed: the converged iterate costs a residual, not a tangent (the
+    // Jacobi-scaled test then uses the diagonal of the last assembled matrix).
+    const bool assemble = refactor && it == 0;
+    sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, assemble ? &A_ : nullptr, &scale);
     *iterations = it;
     if (!AllFinite(r) || !AllFinite(phi)) {
       *why = "non-finite residual";
@@ -115,7 +119,10 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     }
     NewtonCheck chk;
     chk.force_residual = r.norm() / std::max(scale, 1e-300);
-    if (refactor) diag_ = Diagonal(A_, n);
+    if (assemble || diag_.size() != n) {
+      if (!assemble) sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, &A_, &scale);
+      diag_ = Diagonal(A_, n);
+    }
     chk.jacobi_residual = JacobiScaledResidual(diag_, r, cK) / (1.0 + q.lpNorm<Eigen::Infinity>());
     chk.constraint = m ? phi.lpNorm<Eigen::Infinity>() : 0.0;
     chk.increment = inc;
@@ -146,6 +153,10 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
       return true;
     }
     if (it == opt_.newton.max_iterations) break;
+    if (refactor && !assemble) {
+      sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, &A_, &scale);
+      diag_ = Diagonal(A_, n);
+    }
     if (!refactor && res > 0.5 * last_res && it > 0) {
       // modified Newton stalls: refactorise now
       sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, &A_, &scale);

@@ -6,6 +6,7 @@
 #include <Eigen/UmfPackSupport>
 
 #include "ale/errors.hpp"
+#include "block_tridiagonal_lu.hpp"
 
 namespace ale {
 
@@ -15,8 +16,9 @@ LinearSolverKind ParseLinearSolverKind(const std::string& name) {
   if (name == "klu") return LinearSolverKind::kKlu;
   if (name == "sparselu") return LinearSolverKind::kSparseLU;
   if (name == "cholmod") return LinearSolverKind::kCholmod;
+  if (name == "blocklu") return LinearSolverKind::kBlockLU;
   throw InvalidArgument("ale::ParseLinearSolverKind: linear solver '" + name +
-                        "' is unknown (use auto, umfpack, klu, sparselu or cholmod)");
+                        "' is unknown (use auto, umfpack, klu, sparselu, cholmod or blocklu)");
 }
 
 const char* LinearSolverName(LinearSolverKind kind) {
@@ -26,6 +28,7 @@ const char* LinearSolverName(LinearSolverKind kind) {
     case LinearSolverKind::kKlu: return "klu";
     case LinearSolverKind::kSparseLU: return "sparselu";
     case LinearSolverKind::kCholmod: return "cholmod";
+    case LinearSolverKind::kBlockLU: return "blocklu";
   }
   return "?";
 }
@@ -36,6 +39,9 @@ struct LinearSolver::Impl {
   Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> slu;
   Eigen::CholmodSimplicialLDLT<SparseMatrix, Eigen::Lower> chol;
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt;
+  detail::BlockTridiagonalLU block;
+  int block_version = -1;
+  bool block_ok = false;  // the analysed pattern has narrow enough levels
 };
 
 LinearSolver::LinearSolver(LinearSolverKind kind) : kind_(kind), impl_(std::make_unique<Impl>()) {}
@@ -58,10 +64,25 @@ bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version, bool sy
     }
     // not positive definite: LU below
   }
+  used_block_ = false;
+  if (kind_ == LinearSolverKind::kBlockLU) {
+    if (impl_->block_version != pattern_version) {
+      impl_->block_ok = impl_->block.Analyze(A);
+      impl_->block_version = pattern_version;
+      ++symbolic_count_;
+    }
+    if (impl_->block_ok && impl_->block.Factorize(A)) {
+      used_block_ = true;
+      last_backend_ = "blocklu";
+      return true;
+    }
+    // levels too wide or a singular diagonal block: general sparse LU below
+  }
   const bool analyse = pattern_version != version_;
   version_ = pattern_version;
   if (analyse) ++symbolic_count_;
-  last_backend_ = LinearSolverName(kind_ == LinearSolverKind::kAuto ? LinearSolverKind::kSparseLU : kind_);
+  const bool lu_fallback = kind_ == LinearSolverKind::kAuto || kind_ == LinearSolverKind::kBlockLU;
+  last_backend_ = LinearSolverName(lu_fallback ? LinearSolverKind::kSparseLU : kind_);
   switch (kind_) {
     case LinearSolverKind::kUmfpack:
       if (analyse) impl_->umf.analyzePattern(A);
@@ -72,6 +93,7 @@ bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version, bool sy
       impl_->klu.factorize(A);
       return impl_->klu.info() == Eigen::Success;
     case LinearSolverKind::kAuto:
+    case LinearSolverKind::kBlockLU:
     case LinearSolverKind::kSparseLU:
       if (analyse) impl_->slu.analyzePattern(A);
       impl_->slu.factorize(A);
@@ -86,10 +108,12 @@ bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version, bool sy
 
 Eigen::VectorXd LinearSolver::Solve(const Eigen::VectorXd& b) const {
   if (used_cholesky_) return impl_->llt.solve(b);
+  if (used_block_) return impl_->block.Solve(b);
   switch (kind_) {
     case LinearSolverKind::kUmfpack: return impl_->umf.solve(b);
     case LinearSolverKind::kKlu: return impl_->klu.solve(b);
     case LinearSolverKind::kAuto:
+    case LinearSolverKind::kBlockLU:
     case LinearSolverKind::kSparseLU: return impl_->slu.solve(b);
     case LinearSolverKind::kCholmod: return impl_->chol.solve(b);
   }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 
 #include "ale/errors.hpp"
 #include "ale/shape_functions.hpp"
@@ -308,6 +309,30 @@ void Model::BuildPattern() {
       }
       element_slots_.push_back(std::move(slots));
     }
+  // Greedy colouring of the elements: an element takes the lowest colour that no earlier
+  // element sharing one of its coordinates has (a beam one element across: even/odd layers).
+  colors_.clear();
+  std::vector<std::vector<int>> colors_at(num_coordinates());  // colours already touching a coordinate
+  int slot_index = 0;
+  for (int bi = 0; bi < num_bodies(); ++bi) {
+    const Body& b = *bodies_[bi];
+    for (int e = 0; e < b.mesh.num_elements(); ++e, ++slot_index) {
+      const auto dofs = b.mesh.element_coordinates(e);
+      std::vector<char> used(colors_.size() + 1, 0);
+      for (int i = 0; i < 98; ++i)
+        for (int c : colors_at[b.offset + dofs[i]]) used[c] = 1;
+      const int c = static_cast<int>(std::find(used.begin(), used.end(), 0) - used.begin());
+      if (c == static_cast<int>(colors_.size())) colors_.emplace_back();
+      colors_[c].push_back({bi, e, slot_index});
+      for (int i = 0; i < 98; ++i) colors_at[b.offset + dofs[i]].push_back(c);
+    }
+  }
+  element_scale2_.assign(slot_index, 0.0);
+}
+
+void Model::SetThreads(int threads) {
+  ThrowIfNot(threads >= 1 && threads <= 256, "ale::Model::SetThreads", "threads", threads, "must be in 1..256");
+  threads_ = threads;
 }
 
 void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd& vu, const Eigen::VectorXd& au,
@@ -325,78 +350,100 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
     if (A->rows() != pattern_.rows() || A->nonZeros() != pattern_.nonZeros()) *A = pattern_;
     std::fill(A->valuePtr(), A->valuePtr() + A->nonZeros(), 0.0);
   }
-  last_ale_elements_ = 0;
-  int slot_index = 0;
-  for (const auto& bp : bodies_) {
-    Body& b = *bp;
+  // One element's residual rows and matrix entries, written straight into R and A (elements
+  // of one colour group share no coordinate, so a group can run in parallel without races).
+  double* const val = A ? A->valuePtr() : nullptr;
+  const auto evaluate_element = [&](const ElementRef& ref) {
+    Body& b = *bodies_[ref.body];
+    const int e = ref.element;
     const double alpha = b.options.mass_damping;
-    for (int e = 0; e < b.mesh.num_elements(); ++e, ++slot_index) {
-      const auto dofs = b.mesh.element_coordinates(e);
-      const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_),
-                  acc = GatherElement(dofs, b.offset, a_);
-      const std::vector<int>& slots = element_slots_[slot_index];
-      if (const FixedLengthTables* tab = b.element_table[e]) {
-        // Conventional ANCF: constant M = M_c ⊗ I3, no ALE terms (notes §4).
-        const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v), ae = NodalVectors(acc);
-        Vec96 f;
-        Mat96 K, Rv;
-        const bool damped = b.options.element.stiffness_damping > 0.0;
-        if (A) {
-          b.element.CalcElasticForceAndTangent(*tab, ee, &ve, &f, &K, damped ? &Rv : nullptr);
-        } else {
-          b.element.CalcElasticForce(*tab, ee, &ve, &f);
-        }
-        const Mat32& Mc = tab->compact_mass();
-        Mat3x32 inertia = (ae + alpha * ve) * Mc;  // M_c symmetric
-        Mat3x32 grav = (load_factor_ * gravity_) * tab->mass_moment().transpose();
-        const Eigen::Map<const Vec96> fin(inertia.data()), fg(grav.data());
-        const Vec96 re = fin + f - fg;
-        scale2 += f.squaredNorm() + fg.squaredNorm() + fin.squaredNorm();
-        for (int i = 0; i < 96; ++i) R[b.offset + dofs[i]] += re[i];
-        if (A) {
-          double* val = A->valuePtr();
-          const double cm = cM + cC * alpha;
-          for (int j = 0; j < 96; ++j)
-            for (int i = 0; i < 96; ++i) {
-              const int s = slots[98 * j + i];
-              if (s < 0) continue;
-              double x = cK * K(i, j);
-              if (i % 3 == j % 3) x += cm * Mc(i / 3, j / 3);
-              if (damped) x += cC * Rv(i, j);
-              val[s] += x;
-            }
-        }
+    const auto dofs = b.mesh.element_coordinates(e);
+    const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_),
+                acc = GatherElement(dofs, b.offset, a_);
+    const int* const slots = element_slots_[ref.slot_index].data();
+    if (const FixedLengthTables* tab = b.element_table[e]) {
+      // Conventional ANCF: constant M = M_c ⊗ I3, no ALE terms (notes §4).
+      const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v), ae = NodalVectors(acc);
+      Vec96 f;
+      Mat96 K, Rv;
+      const bool damped = b.options.element.stiffness_damping > 0.0;
+      if (A) {
+        b.element.CalcElasticForceAndTangent(*tab, ee, &ve, &f, &K, damped ? &Rv : nullptr);
       } else {
-        ++last_ale_elements_;
-        const InertiaTables it = b.element.CalcInertiaTables(q[kH2] - q[kH1]);
-        Mat98 M, K, dMa, dMv, dFa, dFad, dQ;
-        Vec98 fe, Fa, Q;
-        b.element.CalcMassMatrix(it, q, &M);
-        b.element.CalcAleElasticForce(q, &fe, A ? &K : nullptr);
-        b.element.CalcInertialForce(it, q, v, &Fa, A ? &dFa : nullptr, A ? &dFad : nullptr);
-        b.element.CalcGravityForce(it, q, load_factor_ * gravity_, &Q, A ? &dQ : nullptr);
-        const Vec98 fin = M * (acc + alpha * v);
-        const Vec98 re = fin + fe + Fa - Q;
-        scale2 += fe.squaredNorm() + Q.squaredNorm() + fin.squaredNorm() + Fa.squaredNorm();
-        for (int i = 0; i < 98; ++i) R[b.offset + dofs[i]] += re[i];
-        if (A) {
-          b.element.CalcMassTimesVectorJacobian(it, q, acc, &dMa);
-          if (alpha != 0.0) {
-            b.element.CalcMassTimesVectorJacobian(it, q, v, &dMv);
-          } else {
-            dMv.setZero();
-          }
-          const Mat98 J = cM * M + cC * (dFad + alpha * M) + cK * (dMa + K + dFa + alpha * dMv - dQ);
-          double* val = A->valuePtr();
-          for (int j = 0; j < 98; ++j)
-            for (int i = 0; i < 98; ++i) {
-              const int s = slots[98 * j + i];
-              if (s >= 0) val[s] += J(i, j);
-            }
+        b.element.CalcElasticForce(*tab, ee, &ve, &f);
+      }
+      const Mat32& Mc = tab->compact_mass();
+      Mat3x32 inertia = (ae + alpha * ve) * Mc;  // M_c symmetric
+      Mat3x32 grav = (load_factor_ * gravity_) * tab->mass_moment().transpose();
+      const Eigen::Map<const Vec96> fin(inertia.data()), fg(grav.data());
+      const Vec96 re = fin + f - fg;
+      element_scale2_[ref.slot_index] = f.squaredNorm() + fg.squaredNorm() + fin.squaredNorm();
+      for (int i = 0; i < 96; ++i) R[b.offset + dofs[i]] += re[i];
+      if (A) {
+        const double cm = cM + cC * alpha;
+        if (damped) K = cK * K + cC * Rv;
+        else K *= cK;
+        for (int j = 0; j < 96; ++j) {
+          const int* sl = slots + 98 * j;
+          const double* Kj = K.col(j).data();
+          for (int i = 0; i < 96; ++i)
+            if (sl[i] >= 0) val[sl[i]] += Kj[i];
+          // mass M_c ⊗ I3: only the rows of column j's component
+          for (int i = j % 3; i < 96; i += 3)
+            if (sl[i] >= 0) val[sl[i]] += cm * Mc(i / 3, j / 3);
         }
       }
+      return false;
     }
+    const InertiaTables it = b.element.CalcInertiaTables(q[kH2] - q[kH1]);
+    Mat98 M, K, dMa, dMv, dFa, dFad, dQ;
+    Vec98 fe, Fa, Q;
+    b.element.CalcMassMatrix(it, q, &M);
+    b.element.CalcAleElasticForce(q, &fe, A ? &K : nullptr);
+    b.element.CalcInertialForce(it, q, v, &Fa, A ? &dFa : nullptr, A ? &dFad : nullptr);
+    b.element.CalcGravityForce(it, q, load_factor_ * gravity_, &Q, A ? &dQ : nullptr);
+    const Vec98 fin = M * (acc + alpha * v);
+    const Vec98 re = fin + fe + Fa - Q;
+    element_scale2_[ref.slot_index] = fe.squaredNorm() + Q.squaredNorm() + fin.squaredNorm() + Fa.squaredNorm();
+    for (int i = 0; i < 98; ++i) R[b.offset + dofs[i]] += re[i];
+    if (A) {
+      b.element.CalcMassTimesVectorJacobian(it, q, acc, &dMa);
+      if (alpha != 0.0) {
+        b.element.CalcMassTimesVectorJacobian(it, q, v, &dMv);
+      } else {
+        dMv.setZero();
+      }
+      const Mat98 J = cM * M + cC * (dFad + alpha * M) + cK * (dMa + K + dFa + alpha * dMv - dQ);
+      for (int j = 0; j < 98; ++j)
+        for (int i = 0; i < 98; ++i) {
+          const int s = slots[98 * j + i];
+          if (s >= 0) val[s] += J(i, j);
+        }
+    }
+    return true;
+  };
+  last_ale_elements_ = 0;
+  for (const auto& group : colors_) {
+    const int count = static_cast<int>(group.size());
+    int ale = 0;
+    if (threads_ > 1 && count > 1) {
+      std::exception_ptr failure;
+#pragma omp parallel for num_threads(threads_) schedule(dynamic) reduction(+ : ale)
+      for (int k = 0; k < count; ++k) {
+        try {
+          ale += evaluate_element(group[k]) ? 1 : 0;
+        } catch (...) {
+#pragma omp critical(ale_model_evaluate_failure)
+          if (!failure) failure = std::current_exception();
+        }
+      }
+      if (failure) std::rethrow_exception(failure);
+    } else {
+      for (int k = 0; k < count; ++k) ale += evaluate_element(group[k]) ? 1 : 0;
+    }
+    last_ale_elements_ += ale;
   }
+  for (double s2 : element_scale2_) scale2 += s2;  // element order: independent of the threads
   // External loads.
   {
     Eigen::VectorXd Q = Eigen::VectorXd::Zero(N);

@@ -23,22 +23,24 @@ void StaticOptions::Validate() const {
 namespace {
 
 // Newton at a fixed load factor; returns iterations (≥ 0) or −1 on failure (state untouched then).
-int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, Eigen::VectorXd* q, Eigen::VectorXd* mu,
-             std::string* why) {
+// The tangent is assembled only where it is used: at the first iterate, and at later ones
+// after the residual test has failed (the converged iterate costs a residual, not a tangent);
+// the Jacobi-scaled test uses the diagonal of the last assembled tangent.
+int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, SparseMatrix& A, Eigen::VectorXd* q,
+             Eigen::VectorXd* mu, std::string* why) {
   const int n = sys.num_unknowns(), m = sys.num_multipliers();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd r, phi, qt = *q, mt = *mu;
-  SparseMatrix A;
+  Eigen::VectorXd r, phi, qt = *q, mt = *mu, diag;
   double scale = 0.0, inc = 1.0;
   for (int it = 0; it <= opt.max_iterations; ++it) {
-    sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
+    sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, it == 0 ? &A : nullptr, &scale);
     if (!AllFinite(r) || !AllFinite(phi)) {
       *why = "non-finite residual";
       return -1;
     }
+    if (it == 0) diag = Diagonal(A, n);
     NewtonCheck chk;
     chk.force_residual = r.norm() / std::max(scale, 1e-300);
-    const Eigen::VectorXd diag = Diagonal(A, n);
     chk.jacobi_residual = JacobiScaledResidual(diag, r, 1.0) / (1.0 + qt.lpNorm<Eigen::Infinity>());
     chk.constraint = m ? phi.lpNorm<Eigen::Infinity>() : 0.0;
     chk.increment = inc;
@@ -51,6 +53,10 @@ int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, Eigen::Ve
       return it;
     }
     if (it == opt.max_iterations) break;
+    if (it > 0) {
+      sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
+      diag = Diagonal(A, n);
+    }
     if (!kkt.Factorize(&A, n, sys.pattern_version(), sys.symmetric_tangent())) {
       *why = "singular iteration matrix";
       return -1;
@@ -98,6 +104,7 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
   opt.Validate();
   StaticResult res;
   KktSolver kkt(opt.newton.linear_solver);
+  SparseMatrix A;  // kept across load steps: its pattern is copied once
   Eigen::VectorXd q, v, a;
   sys.GetState(&q, &v, &a);
   Eigen::VectorXd mu = Eigen::VectorXd::Zero(sys.num_multipliers());
@@ -127,12 +134,12 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
       qt += w * (q - q_prev);
       mt += w * (mu - mu_prev);
     }
-    int iters = NewtonAt(sys, kkt, opt.newton, &qt, &mt, &why);
+    int iters = NewtonAt(sys, kkt, opt.newton, A, &qt, &mt, &why);
     if (iters < 0 && res.steps > 0) {  // retry from the last converged state without the predictor
       res.newton_iterations += opt.newton.max_iterations;
       qt = q;
       mt = mu;
-      iters = NewtonAt(sys, kkt, opt.newton, &qt, &mt, &why);
+      iters = NewtonAt(sys, kkt, opt.newton, A, &qt, &mt, &why);
     }
     if (iters < 0) {
       res.newton_iterations += opt.newton.max_iterations;

@@ -16,9 +16,14 @@ enum class LinearSolverKind {
   kKlu,        ///< SuiteSparse KLU (circuit-style LU, BTF ordering)
   kSparseLU,   ///< Eigen's SparseLU (supernodal LU, no SuiteSparse): default of the solvers
   kCholmod,    ///< SuiteSparse CHOLMOD LDLᵀ: symmetric matrices only (no ALE terms, no non-symmetric loads)
+  /// Block-tridiagonal LU over the level sets of a breadth-first search of the matrix graph
+  /// (for a beam: one level per node layer, the end plate and its multipliers the last levels);
+  /// dense partial-pivoting LU of each diagonal block, no fill outside the blocks. Falls back to
+  /// SparseLU when a level is wider than 512 or a diagonal block is numerically singular.
+  kBlockLU,
 };
 
-/// Parses "auto", "umfpack", "klu", "sparselu", "cholmod"; throws ale::InvalidArgument otherwise.
+/// Parses "auto", "umfpack", "klu", "sparselu", "cholmod", "blocklu"; throws ale::InvalidArgument otherwise.
 LinearSolverKind ParseLinearSolverKind(const std::string& name);
 const char* LinearSolverName(LinearSolverKind kind);
 
@@ -48,7 +53,7 @@ class LinearSolver {
   std::unique_ptr<Impl> impl_;
   int version_ = -1, chol_version_ = -1;
   long symbolic_count_ = 0, numeric_count_ = 0;
-  bool used_cholesky_ = false;
+  bool used_cholesky_ = false, used_block_ = false;
   const char* last_backend_ = "none";
 };
 

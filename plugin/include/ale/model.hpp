@@ -167,6 +167,15 @@ class Model : public DaeSystem {
   /// Number of element evaluations on the ALE (98-coordinate) path in the last Evaluate.
   int last_ale_elements() const { return last_ale_elements_; }
 
+  /// Threads of the element loop of Evaluate (1: serial; needs OpenMP, else ignored). The
+  /// result is the same for every count: elements are evaluated in colour groups whose members
+  /// share no coordinate, the groups in a fixed order, so every entry of r and A receives its
+  /// contributions in the same order.
+  void SetThreads(int threads);
+  int threads() const { return threads_; }
+  /// Number of colour groups of the element loop (2 for a beam one element across).
+  int num_element_colors() const { return static_cast<int>(colors_.size()); }
+
  private:
   struct Body;
   struct ElementPlan;
@@ -190,6 +199,12 @@ class Model : public DaeSystem {
   bool symmetric_ = false;
   SparseMatrix pattern_;  // (n + m)² with every entry any evaluation may write
   std::vector<std::vector<int>> element_slots_;  // per (body, element): 98*98 value slots or −1
+  int threads_ = 1;
+  struct ElementRef {
+    int body, element, slot_index;
+  };
+  std::vector<std::vector<ElementRef>> colors_;  // element groups without a common coordinate
+  std::vector<double> element_scale2_;           // per slot_index: squared force norms of the last Evaluate
 };
 
 }  // namespace ale

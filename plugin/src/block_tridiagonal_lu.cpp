@@ -1,0 +1,154 @@
+#include "block_tridiagonal_lu.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace ale::detail {
+
+int BlockTridiagonalLU::max_level() const { return size_.empty() ? 0 : *std::max_element(size_.begin(), size_.end()); }
+
+bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
+  nnz_ = -1;
+  if (!A.isCompressed()) return false;
+  const int N = static_cast<int>(A.rows());
+  // Undirected adjacency of A + Aᵀ.
+  std::vector<std::vector<int>> adj(N);
+  for (int j = 0; j < N; ++j)
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it) {
+      const int i = static_cast<int>(it.row());
+      if (i == j) continue;
+      adj[i].push_back(j);
+      adj[j].push_back(i);
+    }
+  std::vector<int> level(N, -1);
+  perm_.clear();
+  start_.assign(1, 0);
+  // Breadth-first search, level by level; a disconnected part starts a new level chain at its
+  // lowest index (its blocks then have no coupling to the previous level).
+  int next_root = 0, lev = 0;
+  std::vector<int> frontier;
+  while (static_cast<int>(perm_.size()) < N) {
+    if (frontier.empty()) {
+      while (level[next_root] >= 0) ++next_root;
+      level[next_root] = lev;
+      frontier.push_back(next_root);
+    }
+    std::sort(frontier.begin(), frontier.end());  // deterministic order inside a level
+    perm_.insert(perm_.end(), frontier.begin(), frontier.end());
+    start_.push_back(static_cast<int>(perm_.size()));
+    std::vector<int> next;
+    for (int i : frontier)
+      for (int j : adj[i])
+        if (level[j] < 0) {
+          level[j] = lev + 1;
+          next.push_back(j);
+        }
+    frontier.swap(next);
+    ++lev;
+  }
+  // A level with a (numerically) zero diagonal entry — Lagrange multipliers, massless plate
+  // coordinates — is merged into the level before it: then the constraint rows are pivoted
+  // together with the coordinates they hold (a dense partial-pivoting LU of [K Bᵀ; B 0] at the
+  // end of the chain) instead of eliminating an indefinite block on its own, which measured
+  // unstable on the helix. Merging neighbours keeps the form block tridiagonal.
+  {
+    double dmax = 0.0;
+    std::vector<double> diag(N, 0.0);
+    for (int j = 0; j < N; ++j)
+      for (long p = A.outerIndexPtr()[j]; p < A.outerIndexPtr()[j + 1]; ++p)
+        if (A.innerIndexPtr()[p] == j) diag[j] = std::abs(A.valuePtr()[p]);
+    for (double d : diag) dmax = std::max(dmax, d);
+    std::vector<int> merged(1, 0);
+    for (int k = 0; k + 1 < static_cast<int>(start_.size()); ++k) {
+      bool weak = false;
+      for (int p = start_[k]; p < start_[k + 1]; ++p) weak = weak || !(diag[perm_[p]] > 1e-12 * dmax);
+      if (weak && k > 0) merged.back() = start_[k + 1];
+      else merged.push_back(start_[k + 1]);
+    }
+    start_.swap(merged);
+  }
+  const int K = static_cast<int>(start_.size()) - 1;
+  size_.resize(K);
+  for (int k = 0; k < K; ++k)
+    for (int p = start_[k]; p < start_[k + 1]; ++p) level[perm_[p]] = k;
+  std::vector<int> pos(N);
+  for (int k = 0; k < K; ++k) {
+    size_[k] = start_[k + 1] - start_[k];
+    if (size_[k] > max_level) return false;
+    for (int p = start_[k]; p < start_[k + 1]; ++p) pos[perm_[p]] = p - start_[k];
+  }
+  D_.resize(K);
+  U_.resize(K);
+  L_.resize(K);
+  X_.resize(K);
+  lu_.resize(K);
+  for (int k = 0; k < K; ++k) {
+    D_[k].setZero(size_[k], size_[k]);
+    U_[k].setZero(size_[k], k + 1 < K ? size_[k + 1] : 0);
+    X_[k].setZero(size_[k], k + 1 < K ? size_[k + 1] : 0);
+    L_[k].setZero(size_[k], k > 0 ? size_[k - 1] : 0);
+    lu_[k] = Eigen::PartialPivLU<Eigen::MatrixXd>(size_[k]);
+  }
+  dest_.assign(A.nonZeros(), nullptr);
+  // (A is compressed: Model and KktSolver keep it so.)
+  for (int j = 0; j < N; ++j)
+    for (long p = A.outerIndexPtr()[j]; p < A.outerIndexPtr()[j + 1]; ++p) {
+      const int i = A.innerIndexPtr()[p];
+      const int li = level[i], lj = level[j];
+      if (li == lj) dest_[p] = &D_[li](pos[i], pos[j]);
+      else if (lj == li + 1) dest_[p] = &U_[li](pos[i], pos[j]);
+      else dest_[p] = &L_[li](pos[i], pos[j]);  // lj == li − 1 (BFS levels)
+    }
+  nnz_ = A.nonZeros();
+  if (std::getenv("ALE_DEBUG_BLOCKLU")) {
+    std::fprintf(stderr, "blocklu: %d levels:", K);
+    for (int k = 0; k < K; ++k) std::fprintf(stderr, " %d", size_[k]);
+    std::fprintf(stderr, "\n");
+  }
+  return true;
+}
+
+bool BlockTridiagonalLU::Factorize(const SparseMatrix& A) {
+  if (nnz_ != A.nonZeros()) return false;
+  const int K = num_levels();
+  // U_k and L_k hold only pattern entries (overwritten below); D_k was overwritten by S_k.
+  for (int k = 0; k < K; ++k) D_[k].setZero();
+  const double* val = A.valuePtr();
+  for (long p = 0; p < nnz_; ++p) *dest_[p] = val[p];
+  for (int k = 0; k < K; ++k) {
+    const double scale = D_[k].cwiseAbs().maxCoeff();
+    lu_[k].compute(D_[k]);
+    const double pivot = lu_[k].matrixLU().diagonal().cwiseAbs().minCoeff();
+    if (!(pivot > 1e-13 * scale)) {
+      if (std::getenv("ALE_DEBUG_BLOCKLU"))
+        std::fprintf(stderr, "blocklu: level %d of %d (size %d): pivot %.3e, block scale %.3e\n", k, K, size_[k], pivot,
+                     scale);
+      return false;
+    }
+    if (k + 1 < K && size_[k + 1] > 0) {
+      X_[k] = lu_[k].solve(U_[k]);
+      D_[k + 1].noalias() -= L_[k + 1] * X_[k];
+    }
+  }
+  return true;
+}
+
+Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
+  const int K = num_levels(), N = static_cast<int>(perm_.size());
+  Eigen::VectorXd g(N), t;
+  for (int p = 0; p < N; ++p) g[p] = b[perm_[p]];
+  for (int k = 0; k < K; ++k) {
+    t = g.segment(start_[k], size_[k]);
+    if (k > 0) t.noalias() -= L_[k] * g.segment(start_[k - 1], size_[k - 1]);
+    g.segment(start_[k], size_[k]) = lu_[k].solve(t);
+  }
+  for (int k = K - 2; k >= 0; --k)
+    g.segment(start_[k], size_[k]).noalias() -= X_[k] * g.segment(start_[k + 1], size_[k + 1]);
+  Eigen::VectorXd x(N);
+  for (int p = 0; p < N; ++p) x[perm_[p]] = g[p];
+  return x;
+}
+
+}  // namespace ale::detail

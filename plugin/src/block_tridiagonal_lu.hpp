@@ -1,0 +1,46 @@
+// Block-tridiagonal LU of a sparse matrix whose graph is "long and thin" (a beam of node layers).
+//
+// Analysis: a breadth-first search of the graph of A + Aᵀ from the first unknown (the root of
+// the first body) sorts the unknowns into levels; by construction an entry (i, j) joins levels
+// that differ by at most one, so in level order A is block tridiagonal with
+//   A = [D_0 U_0; L_1 D_1 U_1; ...; L_K D_K].
+// For a beam a level is one node layer (48 coordinates), and the end plate's multipliers and
+// coordinates are the last levels. Numeric factorisation (block Thomas algorithm):
+//   S_0 = D_0,  X_k = S_k⁻¹ U_k,  S_{k+1} = D_{k+1} − L_{k+1} X_k,
+// with a dense partial-pivoting LU of every S_k: ≈ 4.7 n_k³ flop per level and no fill outside
+// the blocks (a general sparse LU of the helix spends most of its time on symbolic work for the
+// same band). There is no pivoting between levels: a numerically singular S_k (relative pivot
+// below 1e-13) makes Factorize return false, and the caller falls back to a sparse LU.
+// ALE_DEBUG_BLOCKLU=1 prints the level sizes and any rejected pivot on stderr.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "ale/dae_system.hpp"
+
+namespace ale::detail {
+
+class BlockTridiagonalLU {
+ public:
+  /// Builds the levels and the map from the non-zeros of A into the blocks. Returns false if a
+  /// level would be wider than `max_level` (then the block form is not worth it).
+  bool Analyze(const SparseMatrix& A, int max_level = 512);
+  /// Numeric factorisation of A (same pattern as analysed). False if a block is singular.
+  bool Factorize(const SparseMatrix& A);
+  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
+  int num_levels() const { return static_cast<int>(size_.size()); }
+  int max_level() const;
+
+ private:
+  std::vector<int> perm_;    // level order → original index
+  std::vector<int> start_;   // first position of each level in level order (num_levels + 1)
+  std::vector<int> size_;
+  std::vector<Eigen::MatrixXd> D_, U_, L_, X_;  // D_k (S_k after factorising), U_k, L_k, X_k
+  std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu_;
+  std::vector<double*> dest_;  // where each non-zero of A goes
+  long nnz_ = -1;
+};
+
+}  // namespace ale::detail

@@ -1,0 +1,180 @@
+// ale::LinearSolver backends on the iteration matrices of the paper's examples: the block-
+// tridiagonal LU (kBlockLU) against Eigen's SparseLU, and its fallback.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+
+#include "ale/constraints.hpp"
+#include "ale/generalized_alpha.hpp"
+#include "ale/linear_solver.hpp"
+#include "ale/loads.hpp"
+#include "ale/model.hpp"
+#include "ale/newton.hpp"
+#include "ale/static_solver.hpp"
+
+namespace {
+
+using ale::LinearSolverKind;
+using ale::SparseMatrix;
+
+ale::Placement AlongX() {
+  ale::Placement pl;
+  pl.R.col(0) = ale::Vec3::UnitY();
+  pl.R.col(1) = ale::Vec3::UnitZ();
+  pl.R.col(2) = ale::Vec3::UnitX();
+  return pl;
+}
+
+void AddBeam(ale::Model* m, double L, double s, int elements, const ale::Material& mat) {
+  ale::BoxMeshSpec ms;
+  ms.length = L;
+  ms.width = s;
+  ms.height = s;
+  ms.elements = elements;
+  ms.placement = AlongX();
+  ale::BodyOptions bo;
+  bo.material = mat;
+  m->AddBody(ms, bo);
+}
+
+// Helix set-up (seed §4.1) with 12 elements, loaded to 3 % of the paper's loads: clamped root,
+// rigid end plate (multipliers), moment fixed in space (non-symmetric tangent).
+void MakeHelix(ale::Model* m, Eigen::VectorXd* mu_out) {
+  const double L = 10, s = 0.01, f = 0.03;
+  AddBeam(m, L, s, 12, {1.2e11, 0.0, 7850});
+  m->ClampLayer(0, 0);
+  m->AddLoad(std::make_unique<ale::PointForce>(*m, 0, ale::Vec3(0.5 * s, 0.5 * s, L), ale::Vec3(0, 0, 50 * f)));
+  auto plate = ale::RigidPlate::Attach(m, 0, m->mesh(0).num_layers() - 1);
+  m->AddLoad(std::make_unique<ale::PlateMoment>(plate->directors_index(), ale::Vec3(0, 0, 200 * M_PI * f)));
+  m->AddConstraint(std::move(plate));
+  m->Finalize();
+  ale::StaticOptions so;
+  so.load_steps = 6;
+  ASSERT_TRUE(ale::SolveStatic(*m, so).converged);
+  *mu_out = Eigen::VectorXd::Zero(m->num_multipliers());
+}
+
+Eigen::VectorXd Solve(LinearSolverKind kind, const SparseMatrix& A0, int n, const Eigen::VectorXd& b, bool symmetric,
+                      std::string* backend) {
+  SparseMatrix A = A0;
+  ale::KktSolver kkt(kind);
+  EXPECT_TRUE(kkt.Factorize(&A, n, 1, symmetric));
+  *backend = kkt.linear_solver().last_backend();
+  return kkt.Solve(b);
+}
+
+TEST(BlockLU, MatchesSparseLUOnTheHelixKktMatrix) {
+  ale::Model m;
+  Eigen::VectorXd mu;
+  MakeHelix(&m, &mu);
+  const int n = m.num_unknowns(), nm = m.num_multipliers();
+  ASSERT_GT(nm, 0);
+  Eigen::VectorXd q, v, a, r, phi;
+  m.GetState(&q, &v, &a);
+  SparseMatrix A;
+  double scale;
+  m.Evaluate(0.0, q, v, a, mu, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
+  std::mt19937 gen(7);
+  std::normal_distribution<double> N01;
+  Eigen::VectorXd b(n + nm);
+  for (int i = 0; i < b.size(); ++i) b[i] = N01(gen);
+  std::string be_block, be_lu;
+  const Eigen::VectorXd x_block = Solve(LinearSolverKind::kBlockLU, A, n, b, false, &be_block);
+  const Eigen::VectorXd x_lu = Solve(LinearSolverKind::kSparseLU, A, n, b, false, &be_lu);
+  EXPECT_EQ(be_block, "blocklu") << "the block LU fell back to " << be_block;
+  EXPECT_EQ(be_lu, "sparselu");
+  EXPECT_LT((x_block - x_lu).norm(), 1e-8 * x_lu.norm());
+}
+
+TEST(BlockLU, MatchesSparseLUOnThePendulumIterationMatrix) {
+  ale::Model m;
+  AddBeam(&m, 0.5, 0.1, 6, {2e6, 0.3, 7800});
+  const ale::BoxMesh& mesh = m.mesh(0);
+  m.PinNode(0, mesh.node(0, mesh.ny(), 0));
+  m.PinNode(0, mesh.node(mesh.nx(), mesh.ny(), 0));
+  m.SetGravity({0, 0, -9.81});
+  m.Finalize();
+  ale::GeneralizedAlphaOptions o;
+  ale::GeneralizedAlpha ga(m, o);
+  ga.Initialize(0.0);
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(ga.Step(1e-3).ok);
+  const int n = m.num_unknowns();
+  Eigen::VectorXd q, v, a, r, phi, lam;
+  m.GetState(&q, &v, &a);
+  SparseMatrix A;
+  m.Evaluate(0.02, q, v, a, lam, 1.0, 1e-3, 2.5e-7, &r, &phi, &A, nullptr);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  std::string be_block, be_lu;
+  const Eigen::VectorXd x_block = Solve(LinearSolverKind::kBlockLU, A, n, b, true, &be_block);
+  const Eigen::VectorXd x_lu = Solve(LinearSolverKind::kSparseLU, A, n, b, true, &be_lu);
+  EXPECT_EQ(be_block, "blocklu");
+  EXPECT_LT((x_block - x_lu).norm(), 1e-11 * x_lu.norm());
+}
+
+TEST(BlockLU, SolvesDisconnectedAndGeneralPatterns) {
+  // Two uncoupled chains with random couplings inside a band, plus an isolated unknown.
+  const int N = 61;
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  ale::Triplets t;
+  for (int i = 0; i < N; ++i) {
+    t.emplace_back(i, i, 8.0 + U(gen));
+    if (i == 30) continue;  // isolated
+    for (int d = 1; d <= 3; ++d) {
+      const int j = i + d;
+      if (j >= N || (i < 30) != (j < 30) || j == 30) continue;
+      t.emplace_back(i, j, U(gen));
+      t.emplace_back(j, i, U(gen));
+    }
+  }
+  SparseMatrix A(N, N);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(N, 1.0, 3.0);
+  const Eigen::VectorXd b = A * x0;
+  ale::LinearSolver s(LinearSolverKind::kBlockLU);
+  ASSERT_TRUE(s.Factorize(A, 1));
+  EXPECT_STREQ(s.last_backend(), "blocklu");
+  EXPECT_LT((s.Solve(b) - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+  // Same pattern, new values: numeric factorisation only.
+  A *= 2.0;
+  ASSERT_TRUE(s.Factorize(A, 1));
+  EXPECT_EQ(s.symbolic_count(), 1);
+  EXPECT_LT((s.Solve(b) - 0.5 * x0).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+TEST(BlockLU, PivotsAZeroDiagonalTogetherWithItsNeighbours) {
+  // [0 1; 1 0]: unknown 1 (zero diagonal, like a multiplier) joins the level of unknown 0.
+  ale::Triplets t = {{0, 0, 0.0}, {0, 1, 1.0}, {1, 0, 1.0}, {1, 1, 0.0}};
+  SparseMatrix A(2, 2);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  ale::LinearSolver s(LinearSolverKind::kBlockLU);
+  ASSERT_TRUE(s.Factorize(A, 1));
+  EXPECT_STREQ(s.last_backend(), "blocklu");
+  const Eigen::VectorXd x = s.Solve(Eigen::Vector2d(2.0, 3.0));
+  EXPECT_NEAR(x[0], 3.0, 1e-14);
+  EXPECT_NEAR(x[1], 2.0, 1e-14);
+}
+
+TEST(BlockLU, FallsBackToSparseLUOnASingularSchurComplement) {
+  // [1 1 0; 1 1 1; 0 1 1] (det = −1): levels {0}, {1}, {2}; S_1 = 1 − 1·1 = 0.
+  ale::Triplets t = {{0, 0, 1.0}, {0, 1, 1.0}, {1, 0, 1.0}, {1, 1, 1.0}, {1, 2, 1.0}, {2, 1, 1.0}, {2, 2, 1.0}};
+  SparseMatrix A(3, 3);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  ale::LinearSolver s(LinearSolverKind::kBlockLU);
+  ASSERT_TRUE(s.Factorize(A, 1));
+  EXPECT_STREQ(s.last_backend(), "sparselu");
+  const Eigen::Vector3d x0(1.0, -2.0, 3.0);
+  const Eigen::VectorXd b = A * Eigen::VectorXd(x0);
+  EXPECT_LT((s.Solve(b) - Eigen::VectorXd(x0)).lpNorm<Eigen::Infinity>(), 1e-14);
+}
+
+TEST(LinearSolver, ParsesBlockLU) {
+  EXPECT_EQ(ale::ParseLinearSolverKind("blocklu"), LinearSolverKind::kBlockLU);
+  EXPECT_STREQ(ale::LinearSolverName(LinearSolverKind::kBlockLU), "blocklu");
+}
+
+}  // namespace
