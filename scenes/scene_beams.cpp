@@ -12,7 +12,7 @@ namespace ale::scenes {
 namespace {
 
 std::vector<ParamSpec> SolverParams() {
-  return {QuadratureParam(), ElasticPathParam(), LinearSolverParam(), ReuseTangentParam()};
+  return {QuadratureParam(), ElasticPathParam(), LinearSolverParam("blocklu"), ReuseTangentParam(), ThreadsParam()};
 }
 
 void Append(std::vector<ParamSpec>* a, const std::vector<ParamSpec>& b) { a->insert(a->end(), b.begin(), b.end()); }

@@ -63,11 +63,12 @@ ParamSpec ElasticPathParam() {
                      "quadrature with `quadrature` points (elements whose length varies always use quadrature)",
                      {"quadrature", "invariant"});
 }
-ParamSpec LinearSolverParam() {
-  return ChoiceParam("linear_solver", "sparselu",
+ParamSpec LinearSolverParam(const std::string& def) {
+  return ChoiceParam("linear_solver", def,
                      "sparse direct solver of the Newton iterations (auto: CHOLMOD Cholesky for symmetric systems "
-                     "without constraints, else Eigen SparseLU)",
-                     {"auto", "umfpack", "klu", "sparselu", "cholmod"});
+                     "without constraints, else Eigen SparseLU; blocklu: block-tridiagonal LU over the node layers, "
+                     "SparseLU where it does not apply)",
+                     {"auto", "umfpack", "klu", "sparselu", "cholmod", "blocklu"});
 }
 ParamSpec DtParam(const std::string& def) {
   return RealParam("dt", def, "s", "time step of the generalized-α method", 0.0, 10.0, true);
@@ -96,6 +97,18 @@ ParamSpec CheckpointEveryParam() {
 }
 ParamSpec ReuseTangentParam() {
   return IntParam("reuse_tangent", 1, "Newton iterations per factorised tangent (1 = full Newton)", 1, 100);
+}
+
+ParamSpec ThreadsParam() {
+  return IntParam("threads", 1,
+                  "threads evaluating and assembling the elements (OpenMP; the results are the same for any count)", 1,
+                  64);
+}
+
+int ThreadsFrom(const ParamSet& p) {
+  for (const auto& [name, value] : p.resolved())
+    if (name == "threads") return p.integer("threads");
+  return 1;
 }
 
 ElementOptions ElementOptionsFrom(const ParamSet& p) {
@@ -166,6 +179,7 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
   so.load_steps = p.integer("load_steps");
   so.adaptive = p.boolean("adaptive");
   so.newton = NewtonOptionsFrom(p);
+  m.SetThreads(ThreadsFrom(p));
   const int every = p.integer("output_every");
   int count = 0;
   double last_row = 0.0;
@@ -211,6 +225,7 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
   GeneralizedAlphaOptions go;
   go.rho_inf = p.real("rho_inf");
   go.newton = NewtonOptionsFrom(p);
+  m.SetThreads(ThreadsFrom(p));
   GeneralizedAlpha ga(m, go);
   m.SetLoadFactor(1.0);
   RunningValues kept = values;

@@ -15,7 +15,9 @@ namespace ale::scenes {
 ParamSpec ElementsParam(int def, int min = 1, int max = 2000);
 ParamSpec QuadratureParam();
 ParamSpec ElasticPathParam();
-ParamSpec LinearSolverParam();
+/// `linear_solver` with default `def` (the beam and moving-beam scenes: blocklu, measured fastest
+/// in docs/benchmarks/work_precision.md; others: sparselu).
+ParamSpec LinearSolverParam(const std::string& def = "sparselu");
 ParamSpec DtParam(const std::string& def);
 ParamSpec TEndParam(const std::string& def);
 ParamSpec RhoInfParam(const std::string& def);
@@ -23,6 +25,8 @@ ParamSpec LoadStepsParam(int def);
 ParamSpec AdaptiveParam();
 ParamSpec OutputEveryParam(int def);
 ParamSpec ReuseTangentParam();
+/// `threads`: threads of the element loop (ale::Model::SetThreads; results identical for any count).
+ParamSpec ThreadsParam();
 ParamSpec RealParam(const std::string& name, const std::string& def, const std::string& unit, const std::string& meaning,
                     double min, double max, bool min_exclusive = false);
 ParamSpec Vec3Param(const std::string& name, const std::string& def, const std::string& unit, const std::string& meaning);
@@ -30,6 +34,8 @@ ParamSpec Vec3Param(const std::string& name, const std::string& def, const std::
 /// Element and Newton options from the common parameters a scene has.
 ElementOptions ElementOptionsFrom(const ParamSet& p);
 NewtonOptions NewtonOptionsFrom(const ParamSet& p);
+/// The `threads` parameter, or 1 for a scene that does not declare it.
+int ThreadsFrom(const ParamSet& p);
 
 /// Placement of a beam along +X with its width along Y and height along Z, root at the origin.
 Placement BeamAlongX();

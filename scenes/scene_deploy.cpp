@@ -45,6 +45,7 @@ struct DeployConfig {
   double L_max = 0.9, L_min = 0.3, nominal = 0.6;
   double hub_omega = 0.0;    // hub rate about +Z through the exit centre [rad/s]; 0: fixed hub
   double hub_spin_up = 0.0;  // time to ramp the hub rate up from 0 [s]; 0: full rate at t = 0
+  int threads = 1;           // of the element loop of every model built (scene parameter `threads`)
   // Deployment law of the exit's material coordinate: constant rate h = L0 + speed t, or
   // oscillating h = L0 + A sin(2 pi t / T) (repeated insertion and removal).
   bool oscillating = false;
@@ -89,6 +90,7 @@ class MovingBeam {
   void Build(std::vector<double> layers) {
     layers_ = std::move(layers);
     model_ = std::make_unique<Model>();
+    model_->SetThreads(c_.threads);
     BoxMeshSpec ms;
     ms.width = c_.W;
     ms.height = c_.H;
@@ -268,8 +270,9 @@ class MovingBeamScene : public Scene {
         OutputEveryParam(5),
         QuadratureParam(),
         ElasticPathParam(),
-        LinearSolverParam(),
+        LinearSolverParam("blocklu"),
         ReuseTangentParam(),
+        ThreadsParam(),
         RealParam("hub_omega", "0", "rad/s",
                   "rate of the hub's rotation about +Z through the exit centre (the beam sweeps the XY plane, "
                   "bends along Z); 0: fixed hub",
@@ -300,6 +303,7 @@ class MovingBeamScene : public Scene {
     c.L_min = p.real("L_min");
     c.nominal = p.real("nominal");
     c.hub_omega = p.real("hub_omega");
+    c.threads = ThreadsFrom(p);
     c.hub_spin_up = p.real("hub_spin_up");
     c.oscillating = p.choice("law") == "oscillating";
     c.law_amplitude = p.real("law_amplitude");
@@ -560,8 +564,9 @@ class SlideScene : public Scene {
             OutputEveryParam(10),
             QuadratureParam(),
             ElasticPathParam(),
-            LinearSolverParam(),
-            ReuseTangentParam()};
+            LinearSolverParam("blocklu"),
+            ReuseTangentParam(),
+            ThreadsParam()};
   }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double W = p.real("thickness"), H = p.real("width"), L0 = p.real("L_start"), F = p.real("force");
@@ -590,6 +595,7 @@ class SlideScene : public Scene {
     GeneralizedAlphaOptions go;
     go.rho_inf = p.real("rho_inf");
     go.newton = NewtonOptionsFrom(p);
+    m.SetThreads(ThreadsFrom(p));
     GeneralizedAlpha ga(m, go);
     ga.Initialize(0.0);
     rec.SetColumns({"t", "tip_x", "tip_y", "tip_z", "length", "speed", "length_ref", "speed_ref", "E_kin", "E_strain",
