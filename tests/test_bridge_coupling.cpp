@@ -3,6 +3,7 @@
 // limit), the coupling constraints at every step, and the State bookkeeping.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -38,20 +39,33 @@ ale::BoxMeshSpec BeamMesh(int elements) {
 // θ(t) of the hub of the flexible pendulum (stiff link, E) at the times `ts`; also returns the
 // largest coupling violations seen after any step.
 std::vector<double> FlexiblePendulum(double E, const std::vector<double>& ts, double* max_pos_err, double* max_slope_err,
-                                     double h = 2e-3) {
+                                     double h = 2e-3, bool welded_free_body = false) {
   MultibodySystem system;
   SimbodyMatterSubsystem matter(system);
   GeneralForceSubsystem forces(system);
   Force::Gravity gravity(forces, matter, -YAxis, kG);
   ale::bridge::FlexibleBodySubsystem flex(system);
-  Body::Rigid hub_body(MassProperties(kHubMass, Vec3(0), kHubInertia));
+  // welded_free_body: the hub's mass is split between the pin body and a second body on a free
+  // mobilizer (quaternions) held to it by a Simbody Constraint::Weld; the beam is clamped to the
+  // second one. Same mechanism, now through Simbody's own constraints and a q̇ ≠ u mobilizer.
+  const double share = welded_free_body ? 0.5 : 1.0;
+  Body::Rigid hub_body(MassProperties(share * kHubMass, Vec3(0), kHubInertia * share));
   MobilizedBody::Pin hub(matter.Ground(), Transform(), hub_body, Transform());
+  std::unique_ptr<MobilizedBody::Free> carrier;
+  std::unique_ptr<Constraint::Weld> weld;
+  if (welded_free_body) {
+    carrier = std::make_unique<MobilizedBody::Free>(matter.Ground(), Transform(), hub_body, Transform());
+    weld = std::make_unique<Constraint::Weld>(hub, Transform(), *carrier, Transform());
+  }
   ale::BodyOptions bo;
   bo.material = ale::Material{E, 0.3, kRho};
   ale::Model& model = flex.updModel();
   const int beam = model.AddBody(BeamMesh(4), bo);
   model.SetGravity(ale::Vec3(0, -kG, 0));
-  flex.addFaceClamp(beam, 0, hub);
+  if (welded_free_body)
+    flex.addFaceClamp(beam, 0, *carrier);
+  else
+    flex.addFaceClamp(beam, 0, hub);
   State s = system.realizeTopology();
   ale::bridge::StepperOptions opt;
   opt.max_step = h;
@@ -66,7 +80,7 @@ std::vector<double> FlexiblePendulum(double E, const std::vector<double>& ts, do
       const ale::StepReport r = stepper.stepTo(std::min(t, stepper.getTime() + h));
       EXPECT_TRUE(r.ok) << r.message;
       if (!r.ok) return theta;
-      *max_pos_err = std::max(*max_pos_err, stepper.getCouplingPositionError());
+      *max_pos_err = std::max({*max_pos_err, stepper.getCouplingPositionError(), stepper.getSimbodyConstraintError()});
       *max_slope_err = std::max(*max_slope_err, stepper.getCouplingSlopeError());
     }
     theta.push_back(hub.getOneQ(stepper.getState(), 0));
@@ -121,6 +135,20 @@ TEST(BridgeCoupling, StiffFlexibleLinkMatchesTheRigidPendulum) {
   // The couplings are solved with Newton to the residual tolerance: violations ≤ 1e-9 m / 1e-9.
   EXPECT_LT(pos_err, 1e-9);
   EXPECT_LT(slope_err, 1e-9);
+}
+
+TEST(BridgeCoupling, SimbodyConstraintsAndFreeMobilizersWork) {
+  // The same stiff pendulum with the beam clamped to a free-floating body that a Simbody
+  // Constraint::Weld holds to the pin body: the motion is the rigid pendulum's (tolerance as
+  // above; measured in the same range) and the weld holds to the Newton tolerance.
+  const std::vector<double> ts{0.25, 0.5};
+  double pos_err = 0, slope_err = 0;
+  const std::vector<double> flex = FlexiblePendulum(2e13, ts, &pos_err, &slope_err, 2e-3, true);
+  const std::vector<double> rigid = RigidPendulum(ts);
+  ASSERT_EQ(flex.size(), ts.size());
+  for (size_t i = 0; i < ts.size(); ++i) EXPECT_NEAR(flex[i], rigid[i], 2e-4) << "t = " << ts[i];
+  std::printf("welded free carrier: theta(0.5 s) %.9f vs rigid %.9f\n", flex.back(), rigid.back());
+  EXPECT_LT(pos_err, 1e-9);
 }
 
 TEST(BridgeCoupling, StateHoldsTheFlexibleCoordinates) {
