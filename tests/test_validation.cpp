@@ -12,6 +12,7 @@
 #include "ale/element.hpp"
 #include "ale/errors.hpp"
 #include "ale/material.hpp"
+#include "ale/model.hpp"
 #include "ale_test_util.hpp"
 
 namespace {
@@ -245,4 +246,17 @@ TEST(Validation, IntegratorRejectsBadTimesAndHistories) {
   for (double h : {0.0, -1e-3, kNaN, kInf}) ExpectInvalid([&] { ga.Step(h); }, "h", h, "Step(h)");
   EXPECT_NO_THROW(ga.Reset(0.0, ok, ok, none));
   EXPECT_TRUE(ga.Step(1e-4).ok);
+}
+
+TEST(Validation, EnergiesOfAnUnfinalizedModelAreRefused) {
+  // Before Finalize() the per-element tables do not exist: a clear error, not a crash.
+  ale::Model m;
+  ale::BoxMeshSpec ms;
+  ale::BodyOptions bo;
+  bo.material = ale::Material{2e11, 0.3, 7850};
+  m.AddBody(ms, bo);
+  EXPECT_THROW(m.CalcEnergies(), ale::InvalidArgument);
+  EXPECT_THROW(m.CalcDampingPower(), ale::InvalidArgument);
+  m.Finalize();
+  EXPECT_NEAR(m.CalcEnergies().strain, 0.0, 1e-12);
 }

@@ -575,6 +575,8 @@ void Model::Interpolate(int body, const Vec3& X, const Eigen::VectorXd& field, b
 }
 
 Energies Model::CalcEnergies() const {
+  // The per-element tables (fast path or ALE) exist only after Finalize().
+  if (!finalized_) throw InvalidArgument("ale::Model::CalcEnergies: call Finalize() after changing the model");
   Energies en;
   for (const auto& bp : bodies_) {
     const Body& b = *bp;
@@ -599,6 +601,7 @@ Energies Model::CalcEnergies() const {
 }
 
 double Model::CalcDampingPower() const {
+  if (!finalized_) throw InvalidArgument("ale::Model::CalcDampingPower: call Finalize() after changing the model");
   double P = 0.0;
   for (const auto& bp : bodies_) {
     const Body& b = *bp;
