@@ -25,6 +25,7 @@
 #include "ale/exit_frame.hpp"
 #include "ale/generalized_alpha.hpp"
 #include "ale/quadrature.hpp"
+#include "ale/remesh.hpp"
 #include "ale/shape_functions.hpp"
 #include "ale/loads.hpp"
 #include "ale/static_solver.hpp"
@@ -127,56 +128,23 @@ class MovingBeam {
     Model& old = *model_;
     Eigen::VectorXd qdd_old = old.a(), apseudo_old = Eigen::VectorXd::Zero(old.num_coordinates());
     old.ScatterUnknowns(ga.pseudo_accelerations(), &apseudo_old);
-    const Eigen::VectorXd q_old = old.q(), v_old = old.v();
     auto keep = std::move(model_);
     const std::vector<double> old_layers = layers_;
     Build(std::move(new_layers));
     Model& m = *model_;
     const BoxMesh& mesh = m.mesh(0);
     const BoxMesh& om = keep->mesh(0);
-    Eigen::VectorXd q = m.q(), v = m.v(), qdd = m.a(), ap = Eigen::VectorXd::Zero(m.num_coordinates());
+    // Surviving layers continue their old layer (the hub's h has moved on: it continues the old
+    // hub layer); new layers take the current interpolation (ale::TransferBodyState).
+    std::vector<int> src(mesh.num_layers(), -1);
     for (int l = 0; l < mesh.num_layers(); ++l) {
-      const double h = l == hub_layer() ? q_old[om.layer_coordinate(om.num_layers() - 1)] : layers_[l];
-      int lo = -1;
-      for (int k = 0; k + 1 < om.num_layers(); ++k)  // material layers (the hub's h has moved on)
-        if (std::abs(old_layers[k] - layers_[l]) < 1e-12) lo = k;
-      if (l == hub_layer()) lo = om.num_layers() - 1;
-      q[mesh.layer_coordinate(l)] = h;
-      v[mesh.layer_coordinate(l)] = l == hub_layer() ? HubRate(t) : 0.0;
-      for (int iy = 0; iy <= mesh.ny(); ++iy)
-        for (int ix = 0; ix <= mesh.nx(); ++ix) {
-          const int n = mesh.node(ix, iy, l);
-          if (lo >= 0) {  // surviving node: copy
-            const int o = om.node(ix, iy, lo);
-            for (int k = 0; k < 12; ++k) {
-              q[mesh.node_coordinate(n, k)] = q_old[om.node_coordinate(o, k)];
-              v[mesh.node_coordinate(n, k)] = v_old[om.node_coordinate(o, k)];
-              qdd[mesh.node_coordinate(n, k)] = qdd_old[om.node_coordinate(o, k)];
-              ap[mesh.node_coordinate(n, k)] = apseudo_old[om.node_coordinate(o, k)];
-            }
-            continue;
-          }
-          // new node: from the current interpolation at its material point
-          const Vec3 X(ix * mesh.element_a(), iy * mesh.element_b(), h);
-          Vec3 val;
-          Mat3 grad;
-          const auto put = [&](Eigen::VectorXd* dst) {
-            dst->segment<3>(mesh.node_coordinate(n, 0)) = val;
-            for (int c = 0; c < 3; ++c) dst->segment<3>(mesh.node_coordinate(n, 3 + 3 * c)) = grad.col(c);
-          };
-          keep->Interpolate(0, X, q_old, false, &val, &grad);
-          put(&q);
-          keep->Interpolate(0, X, v_old, true, &val, &grad);
-          put(&v);
-          keep->Interpolate(0, X, qdd_old, false, &val, &grad);
-          put(&qdd);
-          keep->Interpolate(0, X, apseudo_old, false, &val, &grad);
-          put(&ap);
-        }
+      for (int k = 0; k + 1 < om.num_layers(); ++k)
+        if (std::abs(old_layers[k] - layers_[l]) < 1e-12) src[l] = k;
+      if (l == hub_layer()) src[l] = om.num_layers() - 1;
     }
-    m.upd_q() = q;
-    m.upd_v() = v;
-    m.upd_a() = qdd;
+    const TransferHistory th = TransferBodyState(*keep, TransferHistory{qdd_old, apseudo_old}, 0, src, &m);
+    const Eigen::VectorXd& qdd = th.qdd;
+    const Eigen::VectorXd& ap = th.a_pseudo;
     m.Finalize();
     if (mesh.num_layers() < om.num_layers()) RelaxMerge(t);
     auto next = std::make_unique<GeneralizedAlpha>(m, go);
@@ -193,34 +161,12 @@ class MovingBeam {
   void RelaxMerge(double t) {
     Model& m = *model_;
     const BoxMesh& mesh = m.mesh(0);
-    std::vector<char> local(m.num_coordinates(), 0);
+    std::vector<int> coords;
     for (int n : mesh.LayerNodes(hub_layer() - 1))
-      for (int k = 0; k < 12; ++k) local[mesh.node_coordinate(n, k)] = 1;
+      for (int k = 0; k < 12; ++k) coords.push_back(mesh.node_coordinate(n, k));
     for (int n : mesh.LayerNodes(hub_layer()))
-      for (int k = 9; k < 12; ++k) local[mesh.node_coordinate(n, k)] = 1;
-    const auto& u2g = m.unknown_to_global();
-    std::vector<int> sel;
-    for (int i = 0; i < static_cast<int>(u2g.size()); ++i)
-      if (local[u2g[i]]) sel.push_back(i);
-    Eigen::VectorXd q, v, a;
-    m.GetState(&q, &v, &a);
-    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(q.size()), lam = Eigen::VectorXd::Zero(m.num_multipliers());
-    for (int it = 0; it < 2; ++it) {
-      Eigen::VectorXd r, phi;
-      SparseMatrix A;
-      m.Evaluate(t, q, zero, zero, lam, 0.0, 0.0, 1.0, &r, &phi, &A, nullptr);
-      const int ns = static_cast<int>(sel.size());
-      Eigen::MatrixXd K(ns, ns);
-      Eigen::VectorXd b(ns);
-      for (int i = 0; i < ns; ++i) {
-        b[i] = -r[sel[i]];
-        for (int j = 0; j < ns; ++j) K(i, j) = A.coeff(sel[i], sel[j]);
-      }
-      const Eigen::VectorXd d = K.lu().solve(b);
-      if (!d.allFinite()) break;
-      for (int i = 0; i < ns; ++i) q[sel[i]] += d[i];
-    }
-    m.SetState(t, q, v, a);
+      for (int k = 9; k < 12; ++k) coords.push_back(mesh.node_coordinate(n, k));
+    RelaxCoordinates(&m, t, coords, 2);
   }
 
   DeployConfig c_;
