@@ -24,6 +24,7 @@
 
 #include "run_output.hpp"
 #include "scene.hpp"
+#include "scene_test_util.hpp"
 
 #ifndef ALE_SCENE_BIN
 #error "ALE_SCENE_BIN must be defined (tests/CMakeLists.txt)"
@@ -42,38 +43,8 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-struct History {
-  std::vector<std::string> columns;
-  std::vector<std::vector<double>> rows;
-  std::vector<double> column(const std::string& name) const {
-    const auto it = std::find(columns.begin(), columns.end(), name);
-    if (it == columns.end()) {
-      ADD_FAILURE() << "no column " << name;
-      return {};
-    }
-    const size_t c = static_cast<size_t>(it - columns.begin());
-    std::vector<double> v;
-    for (const auto& r : rows) v.push_back(r.at(c));
-    return v;
-  }
-};
-
-History ReadHistory(const fs::path& file) {
-  History h;
-  std::ifstream in(file);
-  std::string line;
-  if (!std::getline(in, line)) return h;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) h.columns.push_back(c);
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::vector<double> r;
-    std::stringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) r.push_back(std::strtod(c.c_str(), nullptr));
-    h.rows.push_back(std::move(r));
-  }
-  return h;
-}
+using ale_test::History;
+const auto& ReadHistory = ale_test::ReadHistoryCsv;
 
 struct SceneRun {
   ale::scenes::RunOutcome outcome;

@@ -12,9 +12,8 @@ using SimTK::Stage;
 CoupledDae::CoupledDae(const SimTK::MultibodySystem& system, FlexibleBodySubsystem& flex)
     : system_(system), matter_(system.getMatterSubsystem()), flex_(flex) {}
 
-void CoupledDae::Build(const SimTK::State& s, bool keep_geometry) {
+void CoupledDae::Build(const SimTK::State& s) {
   const char* where = "ale::bridge::GeneralizedAlphaStepper";
-  (void)keep_geometry;
   s_ = s;
   system_.realize(s_, Stage::Velocity);
   Model& m = model();

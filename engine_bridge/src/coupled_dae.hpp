@@ -34,8 +34,8 @@ class CoupledDae : public DaeSystem {
   CoupledDae(const SimTK::MultibodySystem& system, FlexibleBodySubsystem& flex);
 
   /// Takes time, rigid q/u and the flexible state from `s`, resolves the couplings (attachment
-  /// geometry from the current poses unless `keep_geometry`), numbers unknowns and multipliers.
-  void Build(const SimTK::State& s, bool keep_geometry);
+  /// geometry from the current poses), numbers unknowns and multipliers.
+  void Build(const SimTK::State& s);
 
   int num_unknowns() const override { return nf_ + nr_; }
   int num_multipliers() const override { return mf_ + ms_ + mc_; }

@@ -63,7 +63,7 @@ struct GeneralizedAlphaStepper::Impl {
     (void)old;
     SimTK::State s = dae.state();
     Resize(s);
-    dae.Build(s, true);
+    dae.Build(s);
     ga = std::make_unique<GeneralizedAlpha>(dae, opt.integrator);
     const Model& m = flex.getModel();
     Eigen::VectorXd qdd(dae.num_unknowns()), ap(dae.num_unknowns());
@@ -92,7 +92,7 @@ void GeneralizedAlphaStepper::initialize(const SimTK::State& s0) {
   if (!I.flex.getModel().finalized()) I.flex.updModel().Finalize();
   I.system.realize(s, SimTK::Stage::Instance);
   I.Resize(s);
-  I.dae.Build(s, false);
+  I.dae.Build(s);
   I.ga = std::make_unique<GeneralizedAlpha>(I.dae, I.opt.integrator);
   I.ga->Initialize(s.getTime());
   I.initialized = true;
