@@ -111,3 +111,49 @@ TEST(InvariantElastic, TablesForOneLengthServeThatLengthOnly) {
     EXPECT_LT(RelDiff(fi, fq), 1e-11) << "c = " << c;
   }
 }
+
+TEST(InvariantElastic, MixedStressTangentEqualsExactQuadrature) {
+  // The mixed-stress ("MIP") tangent replaces the stress of the geometric term by that of the
+  // strain linearised along the last increment de, E − ½ ΔFᵀΔF. The invariant path forms it in
+  // Gram space (𝕂 : deᵀde), the quadrature path point by point (C : ½ΔFᵀΔF): two independent
+  // derivations that must agree at the exact order. The force is unchanged, de = 0 gives the
+  // standard tangent, and the change is a geometric stiffness (δ_ij blocks) quadratic in de.
+  for (const Case& k : kCases) {
+    const auto inv = Make(k.a, k.b, ale::ElasticPath::kInvariant, 4);
+    const auto quad = Make(k.a, k.b, ale::ElasticPath::kQuadrature, 7);
+    const auto ti = inv.MakeFixedLength(k.c);
+    const auto tq = quad.MakeFixedLength(k.c);
+    const Mat3x32 e = State(k);
+    const Mat3x32 de = State({k.a, k.b, k.c, 0.1, k.seed + 200}) - ale_test::BoxNodalVectors(k.a, k.b, k.c);
+    const Mat3x32 de2 = 2.0 * de, zero = Mat3x32::Zero();
+    Vec96 fi, fq, f0;
+    auto Ki = std::make_unique<Mat96>(), Kq = std::make_unique<Mat96>(), K0 = std::make_unique<Mat96>();
+    auto Kz = std::make_unique<Mat96>(), K2 = std::make_unique<Mat96>();
+    inv.CalcElasticForceAndTangent(*ti, e, nullptr, &fi, Ki.get(), nullptr, &de);
+    quad.CalcElasticForceAndTangent(*tq, e, nullptr, &fq, Kq.get(), nullptr, &de);
+    inv.CalcElasticForceAndTangent(*ti, e, nullptr, &f0, K0.get());
+    inv.CalcElasticForceAndTangent(*ti, e, nullptr, nullptr, Kz.get(), nullptr, &zero);
+    inv.CalcElasticForceAndTangent(*ti, e, nullptr, nullptr, K2.get(), nullptr, &de2);
+    const Mat96 dK = *Ki - *K0, dK2 = *K2 - *K0;
+    double offblock = 0.0, unequal = 0.0;
+    for (int A = 0; A < 32; ++A)
+      for (int B = 0; B < 32; ++B)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) {
+            const double v = dK(3 * A + i, 3 * B + j);
+            if (i != j) offblock = std::max(offblock, std::abs(v));
+            else unequal = std::max(unequal, std::abs(v - dK(3 * A, 3 * B)));
+          }
+    const double scale = dK.cwiseAbs().maxCoeff();
+    std::cout << "[mixed] box " << k.a << "x" << k.b << "x" << k.c << ": invariant vs quadrature " << RelDiff(*Ki, *Kq)
+              << ", |change| / |K| " << scale / K0->cwiseAbs().maxCoeff() << "\n";
+    EXPECT_GT(scale, 1e-6 * K0->cwiseAbs().maxCoeff()) << "the increment must change the tangent";
+    EXPECT_LT(RelDiff(*Ki, *Kq), 1e-11);
+    EXPECT_EQ(RelDiff(fi, f0), 0.0) << "the force must not depend on de";
+    EXPECT_LT(RelDiff(fq, f0), 1e-11);
+    EXPECT_LT(RelDiff(*Kz, *K0), 1e-15) << "de = 0 must give the standard tangent";
+    EXPECT_LT(offblock, 1e-12 * scale) << "the change must be a geometric stiffness (x I3)";
+    EXPECT_LT(unequal, 1e-12 * scale);
+    EXPECT_LT(RelDiff(dK2, Mat96(4.0 * dK)), 1e-12) << "the change must be quadratic in de";
+  }
+}

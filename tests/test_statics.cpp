@@ -342,3 +342,43 @@ TEST(Statics, NewtonConvergesQuadratically) {
 }
 
 }  // namespace
+
+TEST(Statics, MixedStressNewtonReachesTheSameEquilibriumInFewerIterations) {
+  // A pure end moment rolls the beam into a full circle (θ = M L / EI = 2π), the helix's
+  // difficulty in small: linear increments of rotating elements stretch the stiff axial
+  // direction, and the standard tangent takes that stretch's huge axial force into its
+  // geometric stiffness. The mixed-stress tangent (Magisano et al. 2017) does not; the
+  // residual, hence the equilibrium, is the same. Modified Newton (reuse_tangent) must also
+  // reach it.
+  const double M = 2 * M_PI * kE * kI / kL;
+  struct Run {
+    StaticResult r;
+    Eigen::VectorXd q;
+  };
+  const auto run = [&](bool mixed, int reuse) {
+    auto m = MakeBeam(8);
+    FreeRootAxialSlopes(m.get());
+    auto plate = ale::RigidPlate::Attach(m.get(), 0, m->mesh(0).num_layers() - 1);
+    m->AddLoad(std::make_unique<ale::PlateMoment>(plate->directors_index(), Vec3(0, M, 0)));
+    m->AddConstraint(std::move(plate));
+    m->Finalize();
+    StaticOptions so;
+    so.load_steps = 8;
+    so.newton.mixed_tangent = mixed;
+    so.newton.reuse_tangent = reuse;
+    Run out{SolveStatic(*m, so), m->q()};
+    std::printf("  %-8s reuse %d: converged %d, %d steps, %d cuts, %ld Newton iterations, tip (%.6f, %.6f)\n",
+                mixed ? "mixed" : "standard", reuse, out.r.converged, out.r.steps, out.r.cuts,
+                out.r.newton_iterations, TipPosition(*m).x(), TipPosition(*m).z());
+    return out;
+  };
+  // measured: standard 96 iterations, mixed 62, modified Newton 437 (its iterations are chord
+  // steps; the mixed tangent applies to full Newton only)
+  const Run standard = run(false, 1), mixed = run(true, 1), modified = run(false, 3);
+  ASSERT_TRUE(standard.r.converged) << standard.r.message;
+  ASSERT_TRUE(mixed.r.converged) << mixed.r.message;
+  ASSERT_TRUE(modified.r.converged) << modified.r.message;
+  EXPECT_LT((mixed.q - standard.q).lpNorm<Eigen::Infinity>(), 1e-8 * kL);
+  EXPECT_LT((modified.q - standard.q).lpNorm<Eigen::Infinity>(), 1e-8 * kL);
+  EXPECT_LT(mixed.r.newton_iterations, standard.r.newton_iterations);
+}

@@ -241,11 +241,11 @@ void SolidElement::CalcElasticForce(const FixedLengthTables& t, const Mat3x32& e
 }
 
 void SolidElement::CalcElasticForceAndTangent(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot,
-                                              Vec96* f, Mat96* K, Mat96* R) const {
+                                              Vec96* f, Mat96* K, Mat96* R, const Mat3x32* de) const {
   const double beta = options_.stiffness_damping;
   if (beta == 0.0) e_dot = nullptr;
   if (t.invariant()) {
-    t.invariant()->CalcForceAndTangent(e, e_dot, beta, f, K, R);
+    t.invariant()->CalcForceAndTangent(e, e_dot, beta, f, K, R, de);
     return;
   }
   const double lambda = material_.Lambda(), mu = material_.Mu();
@@ -265,7 +265,12 @@ void SolidElement::CalcElasticForceAndTangent(const FixedLengthTables& t, const 
     Eigen::Map<Mat32x3>(ws.X.col(g).data()).noalias() = Dg * (sw * F).transpose();
     const Mat3 C = F * F.transpose();
     for (int s = 0; s < 6; ++s) ws.Cw(g, s) = w * mu * C(kSym[s][0], kSym[s][1]);
-    const Mat3 wS = ws.Y.block<3, 3>(0, 3 * g);
+    Mat3 wS = ws.Y.block<3, 3>(0, 3 * g);
+    if (de) {  // mixed-stress tangent: S* = C : (E − ½ ΔFᵀΔF)
+      const Mat3 dF = *de * Dg;
+      const Mat3 dE = -0.5 * dF.transpose() * dF;
+      wS += w * (lambda * dE.trace() * Mat3::Identity() + 2.0 * mu * dE);
+    }
     ws.Y.middleCols<3>(3 * g).noalias() = Dg * wS;
     if (e_dot) {
       const Mat3 Fd = ws.Fd.block<3, 3>(0, 3 * g);

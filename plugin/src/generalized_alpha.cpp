@@ -97,6 +97,18 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
   Eigen::VectorXd v = v_ + h * ((1.0 - P.gamma) * a_ + P.gamma * a);
   Eigen::VectorXd q = q_ + h * v_ + h * h * ((0.5 - P.beta) * a_ + P.beta * a);
   Eigen::VectorXd lam = lambda_;
+  // Mixed-stress tangent (full Newton only): the predictor is the first increment.
+  const bool mixed = opt_.newton.mixed_tangent && opt_.newton.reuse_tangent == 1;
+  struct ClearOnExit {
+    DaeSystem* sys;
+    ~ClearOnExit() {
+      if (sys) sys->SetTangentIncrement(nullptr);
+    }
+  } clear_on_exit{mixed ? &sys_ : nullptr};
+  if (mixed) {
+    const Eigen::VectorXd dq0 = q - q_;
+    sys_.SetTangentIncrement(&dq0);
+  }
   // Newton in Δq: Δq̇ = γ' Δq, Δq̈ = β' Δq; the equations are divided by β'.
   const double beta_p = (1.0 - P.alpha_m) / (h * h * P.beta * (1.0 - P.alpha_f));
   const double gamma_p = P.gamma / (h * P.beta);
@@ -180,6 +192,10 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
       return false;
     }
     const auto dq = dx.head(n);
+    if (mixed) {
+      const Eigen::VectorXd d = dq;
+      sys_.SetTangentIncrement(&d);
+    }
     q += dq;
     v += gamma_p * dq;
     qdd += beta_p * dq;

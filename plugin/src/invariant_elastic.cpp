@@ -718,7 +718,7 @@ double InvariantElastic::CalcEnergy(const Mat3x32& e) const {
 }
 
 void InvariantElastic::CalcForceAndTangent(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f, Mat96* K,
-                                           Mat96* R) const {
+                                           Mat96* R, const Mat3x32* de) const {
   alignas(64) double eh[96], edh[96], x[kNP], G[kNP];
   const bool damped = e_dot != nullptr && beta != 0.0;
   HatCentred(e, eh);
@@ -745,6 +745,17 @@ void InvariantElastic::CalcForceAndTangent(const Mat3x32& e, const Mat3x32* e_do
   }
   for (int k = 0; k < 96; ++k) w[k] = 4.0 * (damped ? eh[k] + beta * edh[k] : eh[k]);
   Stage2(s.y.p, w, X, !damped);  // T̂(e, u), u = e + βė (u = e undamped: symmetric)
+  if (de) {
+    // G* = G − 𝕂 : (d̂ᵀd̂): the hat transform is orthogonal (Hd) and centring is linear, so
+    // the Gram matrix of the hat-transformed increment is the hat transform of deᵀde.
+    alignas(64) double dh[96], xd[kNP], Gd[kNP];
+    HatCentred(*de, dh);
+    static const double kNoReference[kNP] = {};
+    PackedStrainGram(dh, nullptr, 0.0, kNoReference, xd);
+    MatVec(impl_->K.p, xd, Gd);
+    for (int g = 0; g < kNP; ++g) G[g] -= Gd[g];
+    FullG(G, Gf);
+  }
   AddGeometric(Gf, X);
   HatToNodal(X, K->data(), 1.0, !damped);
 }

@@ -144,6 +144,7 @@ void Model::PinNode(int body, int node) {
 }
 
 void Model::Finalize() {
+  mixed_tangent_ = false;  // the coordinates may change with the structure
   global_to_unknown_.assign(num_coordinates(), -1);
   unknown_to_global_.clear();
   for (int i = 0; i < num_coordinates(); ++i)
@@ -330,6 +331,19 @@ void Model::BuildPattern() {
   element_scale2_.assign(slot_index, 0.0);
 }
 
+bool Model::SetTangentIncrement(const Eigen::VectorXd* dq) {
+  if (!dq) {
+    mixed_tangent_ = false;
+    return true;
+  }
+  ThrowIfNot(dq->size() == num_unknowns(), "ale::Model::SetTangentIncrement", "dq.size()", dq->size(),
+             "must equal num_unknowns()");
+  tangent_increment_ = Eigen::VectorXd::Zero(num_coordinates());
+  ScatterUnknowns(*dq, &tangent_increment_);
+  mixed_tangent_ = true;
+  return true;
+}
+
 void Model::SetThreads(int threads) {
   ThrowIfNot(threads >= 1 && threads <= 256, "ale::Model::SetThreads", "threads", threads, "must be in 1..256");
   threads_ = threads;
@@ -368,7 +382,10 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
       Mat96 K, Rv;
       const bool damped = b.options.element.stiffness_damping > 0.0;
       if (A) {
-        b.element.CalcElasticForceAndTangent(*tab, ee, &ve, &f, &K, damped ? &Rv : nullptr);
+        Mat3x32 de;
+        if (mixed_tangent_) de = NodalVectors(GatherElement(dofs, b.offset, tangent_increment_));
+        b.element.CalcElasticForceAndTangent(*tab, ee, &ve, &f, &K, damped ? &Rv : nullptr,
+                                             mixed_tangent_ ? &de : nullptr);
       } else {
         b.element.CalcElasticForce(*tab, ee, &ve, &f);
       }

@@ -22,26 +22,51 @@ void StaticOptions::Validate() const {
 
 namespace {
 
+// The linearised-strain stress of the mixed tangent is consistent only after an increment
+// solved with the tangent of its own start, i.e. in full Newton: a modified Newton
+// (reuse_tangent > 1) uses the standard tangent.
+bool MixedTangent(const NewtonOptions& opt) { return opt.mixed_tangent && opt.reuse_tangent == 1; }
+
+// The factorised iteration matrix shared by the Newton solves of a load stepping: a modified
+// Newton (reuse_tangent > 1) keeps it across iterations and across load increments, since the
+// tangent changes little from one increment to the next.
+struct Tangent {
+  bool valid = false;
+  int pattern = -1;
+  int uses = 0;          // solves with the current factorisation
+  Eigen::VectorXd diag;  // diagonal of the last assembled matrix (Jacobi-scaled residual test)
+};
+
 // Newton at a fixed load factor; returns iterations (≥ 0) or −1 on failure (state untouched then).
 // The tangent is assembled only where it is used: at the first iterate, and at later ones
 // after the residual test has failed (the converged iterate costs a residual, not a tangent);
-// the Jacobi-scaled test uses the diagonal of the last assembled tangent.
-int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, SparseMatrix& A, Eigen::VectorXd* q,
-             Eigen::VectorXd* mu, std::string* why) {
+// the Jacobi-scaled test uses the diagonal of the last assembled tangent. With reuse_tangent = k
+// a factorisation serves up to k solves; it is renewed early when the residual does not halve.
+// `predicted` (may be null): the predictor's increment from the last converged state to *q, the
+// first increment of a mixed-stress Newton.
+int NewtonIterations(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, SparseMatrix& A, Tangent& tan,
+                     Eigen::VectorXd* q, Eigen::VectorXd* mu, std::string* why) {
   const int n = sys.num_unknowns(), m = sys.num_multipliers();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd r, phi, qt = *q, mt = *mu, diag;
-  double scale = 0.0, inc = 1.0;
+  Eigen::VectorXd r, phi, qt = *q, mt = *mu;
+  double scale = 0.0, inc = 1.0, last_res = 1e300;
+  if (tan.pattern != sys.pattern_version()) tan.valid = false;
   for (int it = 0; it <= opt.max_iterations; ++it) {
-    sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, it == 0 ? &A : nullptr, &scale);
+    const bool fresh = !tan.valid || tan.uses >= opt.reuse_tangent;  // known before the residual
+    const bool assemble = fresh && it == 0;
+    sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, assemble ? &A : nullptr, &scale);
     if (!AllFinite(r) || !AllFinite(phi)) {
       *why = "non-finite residual";
       return -1;
     }
-    if (it == 0) diag = Diagonal(A, n);
+    if (assemble || tan.diag.size() != n) {
+      if (!assemble) sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
+      tan.diag = Diagonal(A, n);
+      tan.valid = false;  // A now holds a matrix that is not factorised
+    }
     NewtonCheck chk;
     chk.force_residual = r.norm() / std::max(scale, 1e-300);
-    chk.jacobi_residual = JacobiScaledResidual(diag, r, 1.0) / (1.0 + qt.lpNorm<Eigen::Infinity>());
+    chk.jacobi_residual = JacobiScaledResidual(tan.diag, r, 1.0) / (1.0 + qt.lpNorm<Eigen::Infinity>());
     chk.constraint = m ? phi.lpNorm<Eigen::Infinity>() : 0.0;
     chk.increment = inc;
     if (std::getenv("ALE_DEBUG_NEWTON"))
@@ -53,14 +78,24 @@ int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, SparseMat
       return it;
     }
     if (it == opt.max_iterations) break;
-    if (it > 0) {
-      sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
-      diag = Diagonal(A, n);
+    const double res = chk.jacobi_residual;
+    const bool stalled = tan.valid && tan.uses > 0 && it > 0 && res > 0.5 * last_res;
+    last_res = res;
+    if (!tan.valid || tan.uses >= opt.reuse_tangent || stalled) {
+      if (tan.valid || it > 0) {  // A holds an old (factorised, scaled) matrix: assemble at this iterate
+        sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
+        tan.diag = Diagonal(A, n);
+      }
+      if (!kkt.Factorize(&A, n, sys.pattern_version(), sys.symmetric_tangent())) {
+        *why = "singular iteration matrix";
+        tan.valid = false;
+        return -1;
+      }
+      tan.valid = true;
+      tan.pattern = sys.pattern_version();
+      tan.uses = 0;
     }
-    if (!kkt.Factorize(&A, n, sys.pattern_version(), sys.symmetric_tangent())) {
-      *why = "singular iteration matrix";
-      return -1;
-    }
+    ++tan.uses;
     Eigen::VectorXd b(n + m);
     b.head(n) = -r;
     b.tail(m) = -phi;
@@ -73,7 +108,7 @@ int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, SparseMat
     // forces): slender beams in absolute coordinates overshoot in their stiff axial direction.
     double alpha = 1.0;
     if (opt.line_search) {
-      const double w = diag.cwiseAbs().mean();
+      const double w = tan.diag.cwiseAbs().mean();
       const double merit0 = r.squaredNorm() + (m ? w * w * phi.squaredNorm() : 0.0);
       Eigen::VectorXd rt, pt;
       for (int k = 0; k < 4; ++k) {
@@ -91,11 +126,23 @@ int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, SparseMat
     qt += alpha * dx.head(n);
     mt += alpha * dx.tail(m);
     inc = alpha * dx.head(n).lpNorm<Eigen::Infinity>() / (1.0 + qt.lpNorm<Eigen::Infinity>());
+    if (MixedTangent(opt)) {
+      const Eigen::VectorXd d = alpha * dx.head(n);
+      sys.SetTangentIncrement(&d);
+    }
   }
   std::ostringstream os;
   os << "no convergence in " << opt.max_iterations << " iterations";
   *why = os.str();
   return -1;
+}
+
+int NewtonAt(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, SparseMatrix& A, Tangent& tan,
+             const Eigen::VectorXd* predicted, Eigen::VectorXd* q, Eigen::VectorXd* mu, std::string* why) {
+  if (MixedTangent(opt)) sys.SetTangentIncrement(predicted);
+  const int iters = NewtonIterations(sys, kkt, opt, A, tan, q, mu, why);
+  if (MixedTangent(opt)) sys.SetTangentIncrement(nullptr);
+  return iters;
 }
 
 }  // namespace
@@ -105,6 +152,7 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
   StaticResult res;
   KktSolver kkt(opt.newton.linear_solver);
   SparseMatrix A;  // kept across load steps: its pattern is copied once
+  Tangent tangent;
   Eigen::VectorXd q, v, a;
   sys.GetState(&q, &v, &a);
   Eigen::VectorXd mu = Eigen::VectorXd::Zero(sys.num_multipliers());
@@ -128,18 +176,19 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
     std::string why;
     // Secant predictor along the load path (extrapolating the last converged increment) —
     // on smooth paths it saves most of the iterations of a slender beam's large rotations.
-    Eigen::VectorXd qt = q, mt = mu;
+    Eigen::VectorXd qt = q, mt = mu, predicted;
     if (res.steps > 0 && last_step > 0.0) {
       const double w = step / last_step;
-      qt += w * (q - q_prev);
+      predicted = w * (q - q_prev);
+      qt += predicted;
       mt += w * (mu - mu_prev);
     }
-    int iters = NewtonAt(sys, kkt, opt.newton, A, &qt, &mt, &why);
+    int iters = NewtonAt(sys, kkt, opt.newton, A, tangent, predicted.size() ? &predicted : nullptr, &qt, &mt, &why);
     if (iters < 0 && res.steps > 0) {  // retry from the last converged state without the predictor
       res.newton_iterations += opt.newton.max_iterations;
       qt = q;
       mt = mu;
-      iters = NewtonAt(sys, kkt, opt.newton, A, &qt, &mt, &why);
+      iters = NewtonAt(sys, kkt, opt.newton, A, tangent, nullptr, &qt, &mt, &why);
     }
     if (iters < 0) {
       res.newton_iterations += opt.newton.max_iterations;

@@ -49,6 +49,17 @@ class DaeSystem {
     return {};
   }
 
+  /// Mixed-stress ("MIP") Newton of Magisano, Leonetti & Garcea (CMAME 2017): `dq` is the
+  /// increment (unknown space) that led to the next iterate; the tangents assembled until the
+  /// next call then take their geometric stiffness from the stress of the strain linearised
+  /// along dq instead of the strain itself. Residuals are unchanged, so the converged solution
+  /// is too. nullptr returns to the standard tangent. Returns false if the system has no such
+  /// tangent (default), in which case the call has no effect.
+  virtual bool SetTangentIncrement(const Eigen::VectorXd* dq) {
+    (void)dq;
+    return false;
+  }
+
   /// Scales every external load (statics: the load factor λ of the load stepping).
   virtual void SetLoadFactor(double factor) = 0;
 };

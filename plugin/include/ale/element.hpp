@@ -119,8 +119,11 @@ class SolidElement {
   void CalcElasticForce(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot, Vec96* f) const;
 
   /// F^e and K = ∂F^e/∂q_e (Eq. 15, 96 x 96); with damping also R = ∂F^e/∂q̇_e (may be null).
+  /// `de` (may be null): the last Newton increment of e; K's geometric part then uses the stress
+  /// of the linearised strain E(e) − ½ ΔFᵀΔF (ΔF = de ∂S/∂X), the mixed-stress Newton of
+  /// Magisano, Leonetti & Garcea (CMAME 2017). f, R and the material part are unchanged.
   void CalcElasticForceAndTangent(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot, Vec96* f,
-                                  Mat96* K, Mat96* R = nullptr) const;
+                                  Mat96* K, Mat96* R = nullptr, const Mat3x32* de = nullptr) const;
 
   /// Strain energy U = ∫ (λ/2 (tr E)² + μ E:E) dV with the element's quadrature.
   double CalcStrainEnergy(const FixedLengthTables& t, const Mat3x32& e) const;

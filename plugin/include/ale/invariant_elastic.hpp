@@ -61,8 +61,14 @@ class InvariantElastic {
   /// (e_dot null or beta = 0). K is exactly symmetric without damping, R always. f or K may be
   /// null (skipped). No heap allocation after the first call on a thread (per-thread scratch of
   /// ≈ 0.49 MB, allocated once).
+  ///
+  /// `de` (may be null): the last Newton increment of e, for the mixed-stress ("MIP") Newton of
+  /// Magisano, Leonetti & Garcea (CMAME 2017): the geometric part 2 G δ_ij of K then uses the
+  /// stress of the *linearised* strain, G* = 𝕂 : (ΔΓ − deᵀde), instead of G = 𝕂 : ΔΓ, so the
+  /// spurious stretch that a linear increment of a rotating element produces (deᵀde) does not
+  /// enter the tangent. F^e, R and the material part of K are unchanged.
   void CalcForceAndTangent(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f, Mat96* K,
-                           Mat96* R) const;
+                           Mat96* R, const Mat3x32* de = nullptr) const;
 
   /// Strain energy U = ∫ (λ/2 (tr E)² + μ E:E) dV (no damping term).
   double CalcEnergy(const Mat3x32& e) const;

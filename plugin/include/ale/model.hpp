@@ -157,6 +157,9 @@ class Model : public DaeSystem {
   void SetState(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) override;
   void SetLoadFactor(double factor) override { load_factor_ = factor; }
   bool symmetric_tangent() const override { return symmetric_; }
+  /// Mixed-stress tangent (DaeSystem): used by the fixed-length elements, both elastic paths;
+  /// variable-length (ALE) elements keep the standard tangent.
+  bool SetTangentIncrement(const Eigen::VectorXd* dq) override;
   double load_factor() const { return load_factor_; }
   /// Non-finite coordinates/velocities and inverted elements of the current state (health.hpp).
   std::string DiagnoseState(double t) const override;
@@ -200,6 +203,8 @@ class Model : public DaeSystem {
   SparseMatrix pattern_;  // (n + m)² with every entry any evaluation may write
   std::vector<std::vector<int>> element_slots_;  // per (body, element): 98*98 value slots or −1
   int threads_ = 1;
+  bool mixed_tangent_ = false;
+  Eigen::VectorXd tangent_increment_;  // global coordinates; see SetTangentIncrement
   struct ElementRef {
     int body, element, slot_index;
   };

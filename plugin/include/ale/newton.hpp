@@ -21,6 +21,12 @@ struct NewtonOptions {
   /// Backtracking line search on ‖r‖² + (w‖Φ‖)² (statics). Off by default: on slender beams
   /// (helix) it found no decrease within 4 halvings and only added residual evaluations.
   bool line_search = false;
+  /// Mixed-stress ("MIP") Newton (Magisano, Leonetti & Garcea, CMAME 2017; DaeSystem::
+  /// SetTangentIncrement): the geometric stiffness of each tangent comes from the stress of the
+  /// strain linearised along the last increment. Same solution; far fewer iterations on slender
+  /// structures in large rotation, whose linear increments stretch the stiff axial direction.
+  /// Full Newton only: with reuse_tangent > 1 the standard tangent is used.
+  bool mixed_tangent = false;
   void Validate() const;
 };
 
