@@ -346,6 +346,7 @@ void FileRecorder::WriteSummary(const RunSummary& run) const {
   j["status"] = run.status;
   j["message"] = run.message;
   j["wall_time_s"] = run.wall_time_s;
+  j["cpu_time_s"] = run.cpu_time_s;
   j["steps"] = steps_;
   j["newton_iterations"] = newton_;
   Json fin = Json::object();
@@ -395,10 +396,20 @@ void FileRecorder::WriteSummary(const RunSummary& run) const {
 // RunScene
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+// CPU time (user + system, all threads) of this process so far.
+double ProcessCpuSeconds() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0) return 0.0;
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
 RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt) {
   RunOutcome out;
   const auto started = std::chrono::system_clock::now();
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = ProcessCpuSeconds();
 
   std::unique_ptr<FileRecorder> rec;
   try {
@@ -465,6 +476,7 @@ RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt)
   s.status = out.status;
   s.message = out.message;
   s.wall_time_s = out.wall_time_s;
+  s.cpu_time_s = ProcessCpuSeconds() - cpu0;
   s.started_at = IsoTimeUtc(started);
   s.command_line = opt.command_line;
   if (opt.resume) s.resumed_from_t = opt.resume->t;

@@ -37,6 +37,7 @@ struct RunSummary {
   std::string status = "ok";  ///< "ok", "failed", "interrupted"
   std::string message;
   double wall_time_s = 0.0;
+  double cpu_time_s = 0.0;  ///< CPU time of all threads of this process during this run (not before a resume)
   std::string started_at;
   std::string command_line;
   double resumed_from_t = -1.0;  ///< ≥ 0: the run was resumed from a checkpoint at this time

@@ -11,8 +11,12 @@
 namespace ale::scenes {
 namespace {
 
-std::vector<ParamSpec> SolverParams() {
-  return {QuadratureParam(), ElasticPathParam(), LinearSolverParam("blocklu"), ReuseTangentParam(), ThreadsParam()};
+// `tangent` defaults to mixed where the scene is a large-rotation statics (helix: same
+// equilibrium, 2x fewer iterations at 1000 load steps, 12x at 100); the dynamic scenes' small
+// increments gain nothing from it (pendulum, deploy: the same iteration counts).
+std::vector<ParamSpec> SolverParams(const char* tangent = "standard") {
+  return {QuadratureParam(), ElasticPathParam(), LinearSolverParam("blocklu"), ReuseTangentParam(), ThreadsParam(),
+          TangentParam(tangent)};
 }
 
 void Append(std::vector<ParamSpec>* a, const std::vector<ParamSpec>& b) { a->insert(a->end(), b.begin(), b.end()); }
@@ -147,7 +151,7 @@ class HelixScene : public Scene {
         AdaptiveParam(),
         OutputEveryParam(10),
     };
-    Append(&p, SolverParams());
+    Append(&p, SolverParams("mixed"));
     return p;
   }
   void Run(const ParamSet& p, Recorder& rec) override {

@@ -98,6 +98,12 @@ ParamSpec CheckpointEveryParam() {
 ParamSpec ReuseTangentParam() {
   return IntParam("reuse_tangent", 1, "Newton iterations per factorised tangent (1 = full Newton)", 1, 100);
 }
+ParamSpec TangentParam(const std::string& def) {
+  return ChoiceParam("tangent", def,
+                     "Newton tangent: standard, or mixed (geometric stiffness from the stress of the linearised "
+                     "strain, Magisano et al. 2017: same solution, fewer iterations in large rotation)",
+                     {"standard", "mixed"});
+}
 
 ParamSpec ThreadsParam() {
   return IntParam("threads", 1,
@@ -122,6 +128,8 @@ NewtonOptions NewtonOptionsFrom(const ParamSet& p) {
   NewtonOptions o;
   o.linear_solver = ParseLinearSolverKind(p.choice("linear_solver"));
   o.reuse_tangent = p.integer("reuse_tangent");
+  for (const auto& [name, value] : p.resolved())
+    if (name == "tangent") o.mixed_tangent = p.choice("tangent") == "mixed";
   return o;
 }
 

@@ -25,6 +25,8 @@ ParamSpec LoadStepsParam(int def);
 ParamSpec AdaptiveParam();
 ParamSpec OutputEveryParam(int def);
 ParamSpec ReuseTangentParam();
+/// `tangent`: standard | mixed (mixed-stress Newton, NewtonOptions::mixed_tangent).
+ParamSpec TangentParam(const std::string& def);
 /// `threads`: threads of the element loop (ale::Model::SetThreads; results identical for any count).
 ParamSpec ThreadsParam();
 ParamSpec RealParam(const std::string& name, const std::string& def, const std::string& unit, const std::string& meaning,

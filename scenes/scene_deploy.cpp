@@ -232,6 +232,7 @@ class MovingBeamScene : public Scene {
                   0, 1e3, true),
         RealParam("law_period", "2", "s", "law=oscillating: period of the oscillation", 0, 1e6, true),
         CheckpointEveryParam(),
+        TangentParam("standard"),
     };
     return p;
   }
@@ -512,7 +513,8 @@ class SlideScene : public Scene {
             ElasticPathParam(),
             LinearSolverParam("blocklu"),
             ReuseTangentParam(),
-            ThreadsParam()};
+            ThreadsParam(),
+            TangentParam("standard")};
   }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double W = p.real("thickness"), H = p.real("width"), L0 = p.real("L_start"), F = p.real("force");

@@ -335,22 +335,84 @@ TEST_F(SceneBeams, OutOfRangeParametersAreRefused) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Helix (seed §4.1): minutes — stress label only.
+// Helix (seed §4.1)
 // ---------------------------------------------------------------------------------------------
+double TipTorsionOverPi(const SceneRun& r) { return r.summary["final"]["tip_torsion"].get<double>() / M_PI; }
+
+TEST_F(SceneBeams, HelixWithTheMixedTangentMatchesThePaperInHundredLoadSteps) {
+  // The paper's 100 elements, λ 0 → 1 in 100 load steps with the mixed-stress tangent (the
+  // scene's default). End torsion against the paper's 0.2556 π (seed §4.1, 1000 steps).
+  const SceneRun r = RunInProcess("helix", {{"load_steps", "100"}}, "helix100");
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const double tw = TipTorsionOverPi(r);
+  std::printf("helix, 100 load steps, mixed tangent: tip_torsion/pi %.6f (paper 0.2556), %ld steps, %ld Newton "
+              "iterations, %.1f s\n",
+              tw, r.outcome.steps, r.summary["newton_iterations"].get<long>(), r.seconds);
+  EXPECT_DOUBLE_EQ(r.summary["final"]["lambda"].get<double>(), 1.0);
+  EXPECT_NEAR(r.summary["results"]["final_torsion_over_pi"].get<double>(), tw, 1e-12);
+  // measured 0.254089 (103 steps, 1417 iterations); bound ±0.01
+  EXPECT_NEAR(tw, 0.2556, 0.01);
+}
+
+TEST_F(SceneBeams, HelixStandardAndMixedTangentsReachTheSameEquilibrium) {
+  // Coarse (10 elements, 50 load steps) so that the standard tangent finishes in seconds: both
+  // Newton variants solve the same residual, so their end states agree to the tolerance.
+  // measured: standard 6501 iterations (139 steps with cuts), mixed 638 (54 steps);
+  // torsion −0.932587482799 vs −0.932587482798
+  const SceneRun s = RunInProcess("helix", {{"elements", "10"}, {"load_steps", "50"}, {"tangent", "standard"}}, "std");
+  const SceneRun m = RunInProcess("helix", {{"elements", "10"}, {"load_steps", "50"}, {"tangent", "mixed"}}, "mix");
+  ASSERT_EQ(s.outcome.status, "ok") << s.outcome.message;
+  ASSERT_EQ(m.outcome.status, "ok") << m.outcome.message;
+  const long its = s.summary["newton_iterations"].get<long>(), itm = m.summary["newton_iterations"].get<long>();
+  std::printf("helix, 10 elements: standard %ld iterations, mixed %ld; torsion/pi %.12f vs %.12f\n", its, itm,
+              TipTorsionOverPi(s), TipTorsionOverPi(m));
+  for (const char* c : {"tip_x", "tip_y", "tip_z"})
+    EXPECT_NEAR(s.summary["final"][c].get<double>(), m.summary["final"][c].get<double>(), 1e-8) << c;
+  EXPECT_NEAR(TipTorsionOverPi(s), TipTorsionOverPi(m), 1e-8);
+  EXPECT_LT(itm, its);
+}
+
+TEST_F(SceneBeams, PendulumWithTheMixedTangentFollowsTheSameMotion) {
+  // Generalized-α with the mixed-stress tangent (predictor = first increment) solves the same
+  // residual per step: the motion agrees to the Newton tolerance. The run's CPU time is
+  // reported and bounded by the wall time (one thread).
+  const Overrides base = {{"elements", "4"}, {"t_end", "0.3"}};
+  Overrides mixed = base;
+  mixed["tangent"] = "mixed";
+  const SceneRun s = RunInProcess("pendulum", base, "std"), m = RunInProcess("pendulum", mixed, "mix");
+  ASSERT_EQ(s.outcome.status, "ok") << s.outcome.message;
+  ASSERT_EQ(m.outcome.status, "ok") << m.outcome.message;
+  for (const char* c : {"tip_x", "tip_z"})
+    EXPECT_NEAR(s.summary["final"][c].get<double>(), m.summary["final"][c].get<double>(), 1e-9) << c;
+  std::printf("pendulum 0.3 s: standard %ld, mixed %ld Newton iterations; CPU %.3f s, wall %.3f s\n",
+              s.summary["newton_iterations"].get<long>(), m.summary["newton_iterations"].get<long>(),
+              s.summary["cpu_time_s"].get<double>(), s.summary["wall_time_s"].get<double>());
+  EXPECT_GT(s.summary["cpu_time_s"].get<double>(), 0.0);
+  EXPECT_LE(s.summary["cpu_time_s"].get<double>(), s.summary["wall_time_s"].get<double>() * 1.05 + 0.01);
+}
+
+// The paper's setting (1000 load steps) with both tangents: minutes — stress label only.
 class HelixStress : public SceneBeams {};
 
 TEST_F(HelixStress, ReachesFullLoad) {
   // Named *Stress*: excluded from the default run; `ctest --test-dir build -L stress`.
-  const SceneRun r = RunInProcess("helix", {}, "helix");
-  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
-  const json& fin = r.summary["final"];
-  const double tw = fin["tip_torsion"].get<double>() / M_PI;
-  std::printf("helix: lambda %.6f, tip_torsion/pi %.5f (paper 0.2556), %ld steps, %.1f s\n",
-              fin["lambda"].get<double>(), tw, r.outcome.steps, r.seconds);
-  EXPECT_DOUBLE_EQ(fin["lambda"].get<double>(), 1.0);
-  EXPECT_NEAR(r.summary["results"]["final_torsion_over_pi"].get<double>(), tw, 1e-12);
-  // measured 0.25549 (100 elements, 1000 load steps, 26 cuts); bound ±0.01
-  EXPECT_NEAR(tw, 0.2556, 0.01);
+  SceneRun r[2];
+  const char* tangents[2] = {"mixed", "standard"};
+  for (int k = 0; k < 2; ++k) {
+    r[k] = RunInProcess("helix", {{"tangent", tangents[k]}}, tangents[k]);
+    ASSERT_EQ(r[k].outcome.status, "ok") << r[k].outcome.message;
+    const json& fin = r[k].summary["final"];
+    const double tw = TipTorsionOverPi(r[k]);
+    std::printf("helix, %s tangent: lambda %.6f, tip_torsion/pi %.9f (paper 0.2556), %ld steps, %ld iterations, "
+                "%.1f s\n",
+                tangents[k], fin["lambda"].get<double>(), tw, r[k].outcome.steps,
+                r[k].summary["newton_iterations"].get<long>(), r[k].seconds);
+    EXPECT_DOUBLE_EQ(fin["lambda"].get<double>(), 1.0);
+    EXPECT_NEAR(r[k].summary["results"]["final_torsion_over_pi"].get<double>(), tw, 1e-12);
+    // measured 0.254089 (100 elements, 1000 load steps); bound ±0.01
+    EXPECT_NEAR(tw, 0.2556, 0.01);
+  }
+  EXPECT_NEAR(TipTorsionOverPi(r[0]), TipTorsionOverPi(r[1]), 1e-8);
 }
 
 }  // namespace

@@ -266,12 +266,13 @@ TEST_F(SceneOutput, SummaryJson) {
   s.parameters = p.resolved();
   s.status = "ok";
   s.wall_time_s = 1.25;
+  s.cpu_time_s = 1.5;
   s.started_at = IsoTimeUtc(std::chrono::system_clock::now());
   s.command_line = ShellJoin({"ale_scene", "run", "demo", "--set", "dt=0.5", "it's"});
   rec.WriteSummary(s);
   EXPECT_FALSE(fs::exists(dir_ / "summary.json.tmp"));
   const auto j = ReadJson(dir_ / "summary.json");
-  for (const char* k : {"scene", "parameters", "status", "message", "wall_time_s", "steps",
+  for (const char* k : {"scene", "parameters", "status", "message", "wall_time_s", "cpu_time_s", "steps",
                         "newton_iterations", "final", "events", "results", "started_at",
                         "command_line"}) {
     EXPECT_TRUE(j.contains(k)) << k;
@@ -282,6 +283,7 @@ TEST_F(SceneOutput, SummaryJson) {
   EXPECT_EQ(j["steps"], 5);
   EXPECT_EQ(j["newton_iterations"], 11);
   EXPECT_EQ(j["wall_time_s"], 1.25);
+  EXPECT_EQ(j["cpu_time_s"], 1.5);
   EXPECT_EQ(j["parameters"]["dt"], "0.5");
   EXPECT_EQ(j["parameters"]["g"], "0,0,-9.81");
   EXPECT_EQ(j["parameters"].size(), 6u);
