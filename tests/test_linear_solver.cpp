@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include <Eigen/Cholesky>
 #include <string>
 
 #include "ale/constraints.hpp"
@@ -52,7 +54,18 @@ void MakeHelix(ale::Model* m, Eigen::VectorXd* mu_out) {
   ale::StaticOptions so;
   so.load_steps = 6;
   ASSERT_TRUE(ale::SolveStatic(*m, so).converged);
-  *mu_out = Eigen::VectorXd::Zero(m->num_multipliers());
+  // The equilibrium's multipliers, from r(q, 0) + Φ_qᵀ μ = 0 (least squares): with μ = 0 the
+  // plate's massless directors would keep only the skew load stiffness of the moment, and the
+  // matrix would be singular (solutions then differ by round-off between builds).
+  const int n = m->num_unknowns(), nm = m->num_multipliers();
+  Eigen::VectorXd q, v, a, r, phi;
+  m->GetState(&q, &v, &a);
+  SparseMatrix A;
+  double scale;
+  m->Evaluate(0.0, q, v, a, Eigen::VectorXd::Zero(nm), 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
+  const Eigen::MatrixXd G = Eigen::MatrixXd(A).block(n, 0, nm, n);
+  *mu_out = (G * G.transpose()).ldlt().solve(-G * r);
+  ASSERT_LT((r + G.transpose() * *mu_out).norm(), 1e-6 * r.norm() + 1e-8);
 }
 
 Eigen::VectorXd Solve(LinearSolverKind kind, const SparseMatrix& A0, int n, const Eigen::VectorXd& b, bool symmetric,
@@ -84,7 +97,17 @@ TEST(BlockLU, MatchesSparseLUOnTheHelixKktMatrix) {
   const Eigen::VectorXd x_lu = Solve(LinearSolverKind::kSparseLU, A, n, b, false, &be_lu);
   EXPECT_EQ(be_block, "blocklu") << "the block LU fell back to " << be_block;
   EXPECT_EQ(be_lu, "sparselu");
-  EXPECT_LT((x_block - x_lu).norm(), 1e-8 * x_lu.norm());
+  // The slender helix's KKT matrix is ill-conditioned (axial vs bending stiffness, soft
+  // directions of compliance ~1e10): two backward-stable solvers then agree only to cond·ε in
+  // x, so the criterion is the normwise backward error ‖Ax − b‖ / (‖A‖‖x‖ + ‖b‖), which must be
+  // at round-off for both. measured: blocklu 4.5e-22, sparselu 4.1e-24; forward difference 9.6e-9
+  const double nA = A.norm();
+  const auto backward = [&](const Eigen::VectorXd& x) { return (A * x - b).norm() / (nA * x.norm() + b.norm()); };
+  std::printf("backward error: blocklu %.2e, sparselu %.2e; |x_blocklu - x_sparselu| / |x| = %.2e\n",
+              backward(x_block), backward(x_lu), (x_block - x_lu).norm() / x_lu.norm());
+  EXPECT_LT(backward(x_block), 1e-14);
+  EXPECT_LT(backward(x_lu), 1e-14);
+  EXPECT_LT((x_block - x_lu).norm(), 1e-6 * x_lu.norm());
 }
 
 TEST(BlockLU, MatchesSparseLUOnThePendulumIterationMatrix) {
