@@ -16,7 +16,7 @@ RUNS="${RUNS_DIR:-$(mktemp -d /tmp/ale_wp.XXXXXX)}"
 mkdir -p "$OUT" "$RUNS"
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"  # idle OpenMP threads sleep (shared machine)
 CSV="$OUT/work_precision.csv"
-echo "study,scene,label,settings,status,wall_time_s,steps,newton_iterations,out" > "$CSV"
+echo "study,scene,label,settings,status,wall_time_s,cpu_time_s,steps,newton_iterations,out" > "$CSV"
 
 run() {  # run STUDY SCENE LABEL --set k=v ...
   local study="$1" scene="$2" label="$3"; shift 3
@@ -27,11 +27,11 @@ import json, sys
 f, study, scene, label, settings, d = sys.argv[1:]
 try:
     s = json.load(open(f))
-    print(f'{study},{scene},{label},"{settings}",{s["status"]},{s["wall_time_s"]:.4f},{s["steps"]},{s["newton_iterations"]},{d}')
+    print(f'{study},{scene},{label},"{settings}",{s["status"]},{s["wall_time_s"]:.4f},{s.get("cpu_time_s", float("nan")):.4f},{s["steps"]},{s["newton_iterations"]},{d}')
 except Exception as e:
-    print(f'{study},{scene},{label},"{settings}",missing,nan,0,0,{d}')
+    print(f'{study},{scene},{label},"{settings}",missing,nan,nan,0,0,{d}')
 EOF
-  echo "  $study $label: $(tail -1 "$CSV" | cut -d, -f5-8 | tr -d '"')" >&2
+  echo "  $study $label: $(tail -1 "$CSV" | cut -d, -f5-9 | tr -d '"')" >&2
 }
 
 QUICK="${QUICK:-0}"
@@ -56,27 +56,33 @@ run pendulum_quad pendulum invariant --set elements=8
 for ls in blocklu sparselu klu umfpack auto; do run pendulum_solver pendulum "$ls" --set elements=8 --set linear_solver=$ls; done
 for th in 1 2; do run pendulum_threads pendulum "threads${th}" --set elements=8 --set threads=$th; done
 
-# 3. helix (seed 4.1): end torsion against the paper (0.2556 pi) and against the run with the
-#    most load steps of the study (statics: the load path does not change the end state).
-if [[ "${HELIX_FULL:-0}" == 1 ]]; then run helix helix steps1000 --set load_steps=1000; fi
-for st in 200 100 50 25; do run helix helix "steps${st}" --set load_steps=$st; done
-run helix helix adaptive10 --set load_steps=10 --set adaptive=true
-for th in 1 2; do run helix_threads helix "threads${th}" --set load_steps=25 --set threads=$th; done
+# 3. helix (seed 4.1): end torsion against the paper (0.2556 pi) and against the standard-tangent
+#    run at the paper's 1000 load steps (statics: the load path does not change the end state).
+#    Standard vs mixed-stress tangent; the standard one at fewer steps only with HELIX_FULL=1
+#    (100 steps: ~3 min, most of it in cut increments).
+run helix helix standard_steps1000 --set load_steps=1000 --set tangent=standard
+if [[ "${HELIX_FULL:-0}" == 1 ]]; then run helix helix standard_steps100 --set load_steps=100 --set tangent=standard; fi
+for st in 1000 200 100 50 25; do run helix helix "mixed_steps${st}" --set load_steps=$st --set tangent=mixed; done
+run helix helix mixed_adaptive10 --set load_steps=10 --set adaptive=true --set tangent=mixed
+for th in 1 2; do run helix_threads helix "threads${th}" --set load_steps=100 --set threads=$th; done
 
 # 4. deploy (seed 4.3), first 2 s: tip deflection at t = 2 s against dt = 5e-4.
 run deploy deploy ref --set t_end=2 --set dt=5e-4
 for dt in 8e-3 4e-3 2e-3 1e-3; do run deploy deploy "dt${dt}" --set t_end=2 --set dt=$dt; done
 
-# 5. scaling: dynamic cantilever (tip load suddenly applied), time per step vs elements.
-NSTEPS=20
+# 5. scaling: dynamic cantilever (tip load suddenly applied), time per step vs elements. Each
+#    setting runs 20 and 40 steps; the report divides the difference of the times by the 20 extra
+#    steps, so set-up and output do not count.
 for ne in 10 30 100 300 1000; do
   [[ "$QUICK" == 1 && $ne -gt 300 ]] && continue
-  for ls in blocklu sparselu klu; do
-    run scaling cantilever "${ls}_e${ne}" --set mode=dynamic --set elements=$ne --set dt=1e-4 \
-      --set t_end=$(python3 -c "print($NSTEPS*1e-4)") --set linear_solver=$ls --set output_every=1000
+  for ns in 20 40; do
+    common=(--set mode=dynamic --set elements=$ne --set dt=1e-4 --set t_end=$(python3 -c "print($ns*1e-4)")
+            --set output_every=1000)
+    for ls in blocklu sparselu klu; do
+      run scaling cantilever "${ls}_e${ne}_n${ns}" "${common[@]}" --set linear_solver=$ls
+    done
+    run scaling cantilever "blocklu-threads2_e${ne}_n${ns}" "${common[@]}" --set threads=2
   done
-  run scaling_threads cantilever "threads2_e${ne}" --set mode=dynamic --set elements=$ne --set dt=1e-4 \
-    --set t_end=$(python3 -c "print($NSTEPS*1e-4)") --set threads=2 --set output_every=1000
 done
 
 python3 "$ROOT/bench/work_precision_report.py" "$CSV" "$OUT"

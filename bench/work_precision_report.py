@@ -20,6 +20,7 @@ for r in rows:
     except (OSError, ValueError):
         r["summary"] = None
     r["t"] = float(r["wall_time_s"]) if r["wall_time_s"] != "nan" else math.nan
+    r["cpu"] = float(r.get("cpu_time_s", "nan") or "nan")
     r["steps"] = int(r["steps"])
     r["iters"] = int(r["newton_iterations"])
 
@@ -86,10 +87,11 @@ if ref:
         ne, dt = r["label"][1:].split("_dt")
         e = perr(r)
         lines.append([ne, dt, g(e), g(result(r, "energy_drift_max") / result(r, "kinetic_energy_max")),
-                      g(r["t"]), g(1e3 * r["t"] / r["steps"]), g(r["iters"] / r["steps"], 2)])
+                      g(r["t"]), g(1e3 * r["t"] / r["steps"]), g(1e3 * r["cpu"] / r["steps"]),
+                      g(r["iters"] / r["steps"], 2)])
         series.setdefault(f"{ne} elements", []).append((r["t"], e))
     table("Pendulum (seed 4.2): tip position at t = 1 s", ["elements", "dt [s]", "|Δ tip| [m]",
-          "energy drift / E_kin,max", "wall s", "ms/step", "Newton it./step"], lines,
+          "energy drift / E_kin,max", "wall s", "wall ms/step", "CPU ms/step", "Newton it./step"], lines,
           f"Reference: **converged run**, 16 elements, dt = 1.25e-4 s (tip = ({final(ref, 'tip_x'):.6f}, "
           f"{final(ref, 'tip_z'):.6f}) m). Energy drift: |E_total − E_total(0)| max over the run (the exact "
           "solution conserves it: an analytic error measure of the time integration).")
@@ -103,33 +105,39 @@ if ref:
              "Same reference; results are identical for every thread count (tested).")]:
         s = study(name)
         if s:
-            table(title, ["setting", "|Δ tip| [m]", "wall s", "ms/step", "Newton it./step"],
-                  [[r["label"], g(perr(r)), g(r["t"]), g(1e3 * r["t"] / r["steps"]), g(r["iters"] / r["steps"], 2)]
-                   for r in s], note)
+            table(title, ["setting", "|Δ tip| [m]", "wall s", "wall ms/step", "CPU ms/step", "Newton it./step"],
+                  [[r["label"], g(perr(r)), g(r["t"]), g(1e3 * r["t"] / r["steps"]), g(1e3 * r["cpu"] / r["steps"]),
+                    g(r["iters"] / r["steps"], 2)] for r in s], note)
 
 # 3. helix
 h = study("helix")
 if h:
-    best = max(h, key=lambda r: (r["label"].startswith("steps"), r["steps"]))
+    best = next((r for r in h if r["label"] == "standard_steps1000"), None) or max(h, key=lambda r: r["steps"])
     tb = result(best, "final_torsion_over_pi")
-    lines, pts = [], []
+    lines, series = [], {}
     for r in h:
         tw = result(r, "final_torsion_over_pi")
-        lines.append([r["label"], r["steps"], g(tw, 7), g(abs(tw - tb)), g(abs(tw - 0.2556)), g(r["t"]),
-                      g(r["iters"] / max(1, r["steps"]), 3)])
+        tangent, stepping = r["label"].split("_", 1)
+        lines.append([tangent, stepping, r["steps"], g(tw, 7), g(abs(tw - tb)), g(abs(tw - 0.2556)), g(r["t"]),
+                      g(r["cpu"]), r["iters"], g(r["iters"] / max(1, r["steps"]), 3),
+                      g(1e3 * r["cpu"] / max(1, r["iters"]), 3)])
         if r is not best:
-            pts.append((r["t"], max(abs(tw - tb), 1e-12)))
-    table("Helix (seed 4.1): end torsion / π", ["load stepping", "steps", "torsion/π", "|Δ| vs " + best["label"],
-          "|Δ| vs paper 0.2556", "wall s", "Newton it./step"], lines,
-          f"Reference: the run with the most fixed load steps of this study ({best['label']}); statics, so the "
-          "end state does not depend on the load path as long as Newton stays on the same branch. The paper "
-          "reports 0.2556π (1000 steps).")
+            series.setdefault(tangent + " tangent", []).append((r["t"], max(abs(tw - tb), 1e-13)))
+    table("Helix (seed 4.1): end torsion / π", ["tangent", "load stepping", "steps", "torsion/π",
+          "|Δ| vs " + best["label"], "|Δ| vs paper 0.2556", "wall s", "CPU s", "Newton it.", "it./step",
+          "CPU ms/it."], lines,
+          f"Reference: the standard-tangent run at the paper's 1000 load steps ({best['label']}); statics, so "
+          "the end state does not depend on the load path as long as Newton stays on the same branch (the "
+          "differences, ~1e-13, are the Newton tolerance). `steps` counts accepted increments, cut ones "
+          "included; `Newton it.` counts the iterations of the failed attempts too. The paper reports 0.2556π "
+          "(1000 steps). A |Δ| of 1e-13 is plotted for exact agreement.")
     plots.append(("wp_helix.png", "helix: torsion error vs work", "wall time [s]",
-                  "|torsion/pi - reference|", [("load steps", pts)]))
+                  "|torsion/pi - reference|", list(series.items())))
     s = study("helix_threads")
     if s:
-        table("Helix, 25 load steps: threads", ["setting", "torsion/π", "wall s"],
-              [[r["label"], g(result(r, "final_torsion_over_pi"), 10), g(r["t"])] for r in s])
+        table("Helix, 100 load steps (mixed tangent): threads", ["setting", "torsion/π", "wall s", "CPU s"],
+              [[r["label"], g(result(r, "final_torsion_over_pi"), 10), g(r["t"]), g(r["cpu"])] for r in s],
+              "Wall-time speed-up = ratio of the wall columns; CPU s sums both threads.")
 
 # 4. deploy
 d = study("deploy")
@@ -148,22 +156,37 @@ if dref:
                   [("dt", pts)]))
 
 # 5. scaling
-sc = study("scaling") + study("scaling_threads")
+sc = study("scaling")
 if sc:
-    by = {}
+    runs = {}
     for r in sc:
-        ls, ne = r["label"].split("_e")
-        by.setdefault(ls, []).append((int(ne), 1e3 * r["t"] / r["steps"], r["iters"] / r["steps"]))
-    ns = sorted({n for v in by.values() for n, _, _ in v})
-    header = ["elements"] + [f"{k} ms/step" for k in by]
+        ls, ne, ns = r["label"].split("_")
+        runs.setdefault((ls, int(ne[1:])), {})[int(ns[1:])] = r
+    by = {}  # setting -> [(elements, wall ms/step, CPU ms/step, it/step)]
+    for (ls, ne), d in runs.items():
+        if 20 in d and 40 in d:
+            a, b = d[20], d[40]
+            n = b["steps"] - a["steps"]
+            if n > 0:
+                by.setdefault(ls, []).append((ne, 1e3 * (b["t"] - a["t"]) / n, 1e3 * (b["cpu"] - a["cpu"]) / n,
+                                              (b["iters"] - a["iters"]) / n))
+    ns = sorted({n for v in by.values() for n, *_ in v})
+    header = ["elements"] + [f"{k} {u}" for k in by for u in ("wall ms/step", "CPU ms/step")] + ["Newton it./step"]
     lines = []
     for n in ns:
-        lines.append([n] + [next((g(t) for m, t, _ in v if m == n), "–") for v in by.values()])
+        row = [n]
+        for v in by.values():
+            m = next((x for x in v if x[0] == n), None)
+            row += [g(m[1]), g(m[2])] if m else ["–", "–"]
+        its = [x[3] for v in by.values() for x in v if x[0] == n]
+        row.append(g(its[0], 3) if its else "–")
+        lines.append(row)
     table("Scaling: dynamic cantilever, time per step vs elements", header, lines,
-          "20 steps of dt = 1e-4 s after a suddenly applied tip load; `threads2` is blocklu with 2 threads. "
-          "The wall time includes set-up and output.")
-    plots.append(("wp_scaling.png", "time per step vs elements", "elements", "ms per step",
-                  [(k, [(n, t) for n, t, _ in sorted(v)]) for k, v in by.items()]))
+          "Steps 21–40 of dt = 1e-4 s after a suddenly applied tip load (times of a 40-step run minus a 20-step "
+          "run: no set-up or output). `blocklu-threads2`: blocklu with threads=2 (its CPU time sums both "
+          "threads).")
+    plots.append(("wp_scaling.png", "wall time per step vs elements", "elements", "ms per step",
+                  [(k, [(n, t) for n, t, _, _ in sorted(v)]) for k, v in by.items()]))
 
 open(os.path.join(out, "work_precision.md"), "w").write("\n".join(md) + "\n")
 
