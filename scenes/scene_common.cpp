@@ -256,6 +256,7 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
     CaptureState(m, ga, step, &c);
     for (const auto& [name, x] : kept) c.values.emplace_back(name, *x);
     rec.SaveCheckpoint(c);
+    ga.InvalidateTangent();  // a resumed run starts without a kept factorisation: so does this one
   };
   const double dt = p.real("dt"), t_end = p.real("t_end");
   const long nsteps = StepCount(t_end, dt);

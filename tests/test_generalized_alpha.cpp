@@ -733,3 +733,37 @@ TEST(GeneralizedAlphaSteps, StepSizeControlOptionsOutOfRangeThrow) {
 }
 
 }  // namespace
+
+TEST(GeneralizedAlphaSteps, ModifiedNewtonKeepsTheFactorisationAcrossSteps) {
+  // A linear oscillator has a constant iteration matrix for a fixed h, so modified Newton
+  // (reuse_tangent = k) must give the full-Newton states while factorising about once per k
+  // solves, across step boundaries; a change of h or InvalidateTangent() forces a new one.
+  const double h = 0.01;
+  GeneralizedAlphaOptions full, modified;
+  full.rho_inf = modified.rho_inf = 0.8;
+  modified.newton.reuse_tangent = 10;
+  Oscillator a(1, 0.1, 40, 1, 0), b(1, 0.1, 40, 1, 0);
+  GeneralizedAlpha ga(a, full), gb(b, modified);
+  ga.Initialize(0.0);
+  gb.Initialize(0.0);
+  const long fa0 = ga.factorizations(), fb0 = gb.factorizations();
+  long solves = 0;
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_TRUE(ga.Step(h).ok);
+    const StepReport r = gb.Step(h);
+    ASSERT_TRUE(r.ok);
+    solves += r.newton_iterations;  // every iteration but the converged one solves once
+  }
+  const long fa = ga.factorizations() - fa0, fb = gb.factorizations() - fb0;
+  std::printf("50 steps: full Newton %ld factorisations, reuse_tangent = 10: %ld (%ld iterations)\n", fa, fb, solves);
+  EXPECT_NEAR(a.x(), b.x(), 1e-12);
+  EXPECT_NEAR(a.v(), b.v(), 1e-12);
+  EXPECT_EQ(fa, 50);
+  EXPECT_LE(fb, 50 / 10 + 1);
+  const long before = gb.factorizations();
+  ASSERT_TRUE(gb.Step(0.5 * h).ok);  // another h: a new iteration matrix
+  EXPECT_EQ(gb.factorizations(), before + 1);
+  gb.InvalidateTangent();
+  ASSERT_TRUE(gb.Step(0.5 * h).ok);
+  EXPECT_EQ(gb.factorizations(), before + 2);
+}

@@ -46,6 +46,7 @@ GeneralizedAlpha::GeneralizedAlpha(DaeSystem& system, const GeneralizedAlphaOpti
 void GeneralizedAlpha::Initialize(double t0) {
   ThrowIfNotFinite("ale::GeneralizedAlpha::Initialize", "t0", t0);
   t_ = t0;
+  factor_uses_ = -1;  // the factorisation below is not an iteration matrix
   Eigen::VectorXd a0;
   sys_.GetState(&q_, &v_, &a0);
   const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
@@ -68,6 +69,7 @@ void GeneralizedAlpha::Initialize(double t0) {
 void GeneralizedAlpha::Reset(double t, const Eigen::VectorXd& qdd, const Eigen::VectorXd& a_pseudo,
                              const Eigen::VectorXd& lambda) {
   const char* w = "ale::GeneralizedAlpha::Reset";
+  factor_uses_ = -1;
   ThrowIfNotFinite(w, "t", t);
   const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
   ThrowIfNot(qdd.size() == n, w, "qdd size", static_cast<double>(qdd.size()), ("must equal the unknowns, " + std::to_string(n)).c_str());
@@ -115,7 +117,17 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
   const double cM = 1.0, cC = gamma_p / beta_p, cK = 1.0 / beta_p;
   Eigen::VectorXd r, phi;
   double scale = 0.0, inc = 1.0;
-  int since_factor = opt_.newton.reuse_tangent;  // forces a factorisation first
+  // A factorisation kept from an earlier step of the same size serves on (modified Newton);
+  // otherwise since_factor = reuse_tangent forces one first. (Step(h) takes t_end − t as the
+  // last sub-step, which differs from h by round-off: "the same size" allows for that.)
+  const bool carry = opt_.newton.reuse_tangent > 1 && factor_uses_ >= 0 && std::abs(factor_h_ - h) <= 1e-12 * h &&
+                     factor_pattern_ == sys_.pattern_version() && diag_.size() == n;
+  int since_factor = carry ? factor_uses_ : opt_.newton.reuse_tangent;
+  struct KeepUses {  // records the solves made with the factorisation on every exit
+    int* since;
+    int* out;
+    ~KeepUses() { *out = *since; }
+  } keep_uses{&since_factor, &factor_uses_};
   double last_res = 1e300;
   for (int it = 0; it <= opt_.newton.max_iterations; ++it) {
     const bool refactor = since_factor >= opt_.newton.reuse_tangent;
@@ -178,9 +190,12 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     if (since_factor >= opt_.newton.reuse_tangent) {
       if (!kkt_.Factorize(&A_, n, sys_.pattern_version(), sys_.symmetric_tangent())) {
         *why = "singular iteration matrix";
+        since_factor = -1;  // nothing valid to keep
         return false;
       }
       since_factor = 0;
+      factor_h_ = h;
+      factor_pattern_ = sys_.pattern_version();
     }
     ++since_factor;
     Eigen::VectorXd b(n + m);

@@ -91,6 +91,11 @@ class GeneralizedAlpha {
   long symbolic_factorizations() const { return kkt_.linear_solver().symbolic_count(); }
   const GeneralizedAlphaParameters& parameters() const { return p_; }
   const GeneralizedAlphaOptions& options() const { return opt_; }
+  /// Modified Newton (newton.reuse_tangent = k > 1) keeps a factorised iteration matrix for up
+  /// to k solves, across steps of the same size too (the matrix depends on h); it is renewed
+  /// when the residual does not halve. This drops the kept factorisation (checkpoints call it,
+  /// so a resumed run repeats the uninterrupted one).
+  void InvalidateTangent() { factor_uses_ = -1; }
   /// The sub-step size the error controller will try next (0: none yet, Step(h) tries h).
   double next_step_size() const { return h_next_; }
   /// Restores the controller's next size (checkpoints: resuming gives the same step sequence).
@@ -110,6 +115,11 @@ class GeneralizedAlpha {
   SparseMatrix A_;
   Eigen::VectorXd diag_;
   double h_next_ = 0.0;
+  // The factorisation kept for modified Newton: solves made with it (−1: none valid), and
+  // the sub-step size and pattern it was made for.
+  int factor_uses_ = -1;
+  double factor_h_ = 0.0;
+  int factor_pattern_ = -1;
 };
 
 }  // namespace ale
