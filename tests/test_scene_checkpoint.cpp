@@ -213,6 +213,29 @@ TEST_F(SceneCheckpoint, PendulumResumeEqualsUninterruptedRun) {
   ExpectSameRun(dir_ / "ref", dir_ / "b");
 }
 
+// Modified Newton (reuse_tangent = 5) keeps its factorisation across steps; a checkpoint drops
+// it, in the run that writes the checkpoint as in the one resumed from it, so the resumed run
+// repeats the uninterrupted run with the same checkpoint_every byte for byte. A run without
+// checkpoints refactorises at other steps: its states differ only within the Newton tolerance.
+TEST_F(SceneCheckpoint, ModifiedNewtonResumeEqualsUninterruptedRunWithTheSameCheckpoints) {
+  const std::map<std::string, std::string> set{
+      {"t_end", "0.35"}, {"elements", "2"}, {"reuse_tangent", "5"}, {"checkpoint_every", "0.1"}};
+  ASSERT_EQ(RunCli("pendulum", set, dir_ / "ref"), 0);
+  ASSERT_EQ(RunCli("pendulum", set, dir_ / "b"), 0);
+  const Checkpoint ck = ale::scenes::ReadCheckpoint((dir_ / "b" / "checkpoint.bin").string());
+  Garble(dir_ / "b" / "history.csv", 1 + ck.rows + 10);
+  std::string err;
+  ASSERT_EQ(Cli({"resume", (dir_ / "b").string()}, &err), 0) << err;
+  ExpectSameRun(dir_ / "ref", dir_ / "b");
+  auto without = set;
+  without.erase("checkpoint_every");
+  ASSERT_EQ(RunCli("pendulum", without, dir_ / "plain"), 0);
+  const json a = json::parse(std::ifstream(dir_ / "ref" / "summary.json"));
+  const json c = json::parse(std::ifstream(dir_ / "plain" / "summary.json"));
+  for (const char* k : {"tip_x", "tip_z"})
+    EXPECT_NEAR(a["final"][k].get<double>(), c["final"][k].get<double>(), 1e-9) << k;
+}
+
 // Dynamic cantilever with mass damping (the damping work E_damp is a running integral the
 // checkpoint must carry) and a tip moment (rigid end plate: multipliers λ in the history).
 TEST_F(SceneCheckpoint, DampedCantileverResumeEqualsUninterruptedRun) {
