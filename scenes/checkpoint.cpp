@@ -124,6 +124,8 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
   w.Vec(c.q), w.Vec(c.v), w.Vec(c.a);
   w.Pod(c.ga_time), w.Pod(c.ga_next_step);
   w.Vec(c.ga_qdd), w.Vec(c.ga_pseudo), w.Vec(c.ga_lambda);
+  w.Pod<std::int64_t>(c.ga_tangent_uses), w.Pod(c.ga_tangent_t), w.Pod(c.ga_tangent_h);
+  w.Vec(c.ga_tangent_q), w.Vec(c.ga_tangent_v), w.Vec(c.ga_tangent_qdd), w.Vec(c.ga_tangent_lambda);
   w.Vec(c.layers);
   w.Pod<std::uint64_t>(c.values.size());
   for (const auto& [k, v] : c.values) w.Str(k), w.Pod(v);
@@ -179,7 +181,7 @@ Checkpoint ReadCheckpoint(const std::string& path) {
   const auto order = h.Pod<std::uint32_t>();
   const auto size = h.Pod<std::uint64_t>();
   if (order != kByteOrder) throw CheckpointError("checkpoint '" + path + "' was written on a machine of another byte order");
-  if (version != Checkpoint::kVersion)
+  if (version != Checkpoint::kVersion && version != 1)
     throw CheckpointError("checkpoint '" + path + "' has format version " + std::to_string(version) + "; this ale_scene reads version " +
                           std::to_string(Checkpoint::kVersion));
   if (size > kMaxPayload || all.size() != kHead + size + kTail)
@@ -202,6 +204,11 @@ Checkpoint ReadCheckpoint(const std::string& path) {
   c.q = r.Vec(), c.v = r.Vec(), c.a = r.Vec();
   c.ga_time = r.Pod<double>(), c.ga_next_step = r.Pod<double>();
   c.ga_qdd = r.Vec(), c.ga_pseudo = r.Vec(), c.ga_lambda = r.Vec();
+  if (version >= 2) {
+    c.ga_tangent_uses = r.Pod<std::int64_t>();
+    c.ga_tangent_t = r.Pod<double>(), c.ga_tangent_h = r.Pod<double>();
+    c.ga_tangent_q = r.Vec(), c.ga_tangent_v = r.Vec(), c.ga_tangent_qdd = r.Vec(), c.ga_tangent_lambda = r.Vec();
+  }
   c.layers = r.Reals();
   for (std::size_t i = 0, n = r.Count(16); i < n; ++i) {
     std::string k = r.Str();
@@ -242,6 +249,12 @@ void CaptureState(const Model& m, const GeneralizedAlpha& ga, long step, Checkpo
   c->ga_qdd = ga.accelerations();
   c->ga_pseudo = ga.pseudo_accelerations();
   c->ga_lambda = ga.lambda();
+  const KeptTangent k = ga.kept_tangent();
+  c->ga_tangent_uses = k.uses;
+  if (k.uses >= 0) {
+    c->ga_tangent_t = k.t, c->ga_tangent_h = k.h;
+    c->ga_tangent_q = k.q, c->ga_tangent_v = k.v, c->ga_tangent_qdd = k.qdd, c->ga_tangent_lambda = k.lambda;
+  }
 }
 
 void RestoreState(const Checkpoint& c, Model* m, GeneralizedAlpha* ga) {
@@ -260,6 +273,18 @@ void RestoreState(const Checkpoint& c, Model* m, GeneralizedAlpha* ga) {
   m->upd_a() = c.a;
   ga->Reset(c.ga_time, c.ga_qdd, c.ga_pseudo, c.ga_lambda);
   ga->set_next_step_size(c.ga_next_step);
+  if (c.ga_tangent_uses >= 0) {
+    if (c.ga_tangent_q.size() != m->num_unknowns() || c.ga_tangent_v.size() != m->num_unknowns() ||
+        c.ga_tangent_qdd.size() != m->num_unknowns())
+      mismatch("unknowns of the kept tangent", static_cast<long>(c.ga_tangent_q.size()), m->num_unknowns());
+    if (c.ga_tangent_lambda.size() != m->num_multipliers())
+      mismatch("multipliers of the kept tangent", static_cast<long>(c.ga_tangent_lambda.size()), m->num_multipliers());
+    KeptTangent k;
+    k.uses = static_cast<int>(c.ga_tangent_uses);
+    k.t = c.ga_tangent_t, k.h = c.ga_tangent_h;
+    k.q = c.ga_tangent_q, k.v = c.ga_tangent_v, k.qdd = c.ga_tangent_qdd, k.lambda = c.ga_tangent_lambda;
+    ga->RestoreTangent(k);  // false: singular there; the next step then factorises afresh
+  }
 }
 
 }  // namespace ale::scenes

@@ -1,13 +1,16 @@
 // Checkpoints of a scene run (issue 8, "nothing lost"): DIR/checkpoint.bin holds everything a
 // run needs to continue as if it had never stopped — the scene and its resolved parameters, the
 // step counter and time, the Model's global q, v, q̈, the generalized-α history (q̈, the
-// pseudo-accelerations a, λ, the controller's next sub-step), the moving-beam mesh (node layers)
+// pseudo-accelerations a, λ, the controller's next sub-step, and for modified Newton the iterate
+// of the iteration matrix it keeps factorised), the moving-beam mesh (node layers)
 // and a scene's own running values (energy ledger, maxima), plus the recorder's position
 // (history.csv rows and bytes, counters, events, results).
 //
 // File format (little-endian, host doubles bit for bit):
 //   "ALECKPT\0" | u32 version | u32 0x01020304 (byte-order check) | u64 payload bytes |
 //   payload | u64 FNV-1a 64 of the payload
+// Version 2 appends the kept tangent (GeneralizedAlpha::KeptTangent) to the generalized-α block;
+// version 1 files are read as having none.
 // written to DIR/checkpoint.bin.tmp, fsync'ed, then renamed over DIR/checkpoint.bin, so a reader
 // sees the previous checkpoint or the new one, never a torn file.
 #pragma once
@@ -36,7 +39,7 @@ class CheckpointError : public std::runtime_error {
 };
 
 struct Checkpoint {
-  static constexpr std::uint32_t kVersion = 1;
+  static constexpr std::uint32_t kVersion = 2;
 
   // ---- the scene (filled by the scene) ----
   std::string scene;
@@ -47,6 +50,11 @@ struct Checkpoint {
   // generalized-α history in unknown space (GeneralizedAlpha::Reset) and its step controller
   double ga_time = 0.0, ga_next_step = 0.0;
   Eigen::VectorXd ga_qdd, ga_pseudo, ga_lambda;
+  /// Modified Newton's kept iteration matrix: solves made with it (−1: none), the end time and
+  /// size of the sub-step it was formed for, and its iterate (GeneralizedAlpha::KeptTangent).
+  long ga_tangent_uses = -1;
+  double ga_tangent_t = 0.0, ga_tangent_h = 0.0;
+  Eigen::VectorXd ga_tangent_q, ga_tangent_v, ga_tangent_qdd, ga_tangent_lambda;
   std::vector<double> layers;  ///< moving beams: material coordinates of the node layers
   /// A scene's own running values (damping work, maxima, ...), by name.
   std::vector<std::pair<std::string, double>> values;

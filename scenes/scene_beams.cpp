@@ -14,8 +14,11 @@ namespace {
 // `tangent` defaults to mixed where the scene is a large-rotation statics (helix: same
 // equilibrium, 2x fewer iterations at 1000 load steps, 12x at 100); the dynamic scenes' small
 // increments gain nothing from it (pendulum, deploy: the same iteration counts).
-std::vector<ParamSpec> SolverParams(const char* tangent = "standard") {
-  return {QuadratureParam(), ElasticPathParam(), LinearSolverParam("blocklu"), ReuseTangentParam(), ThreadsParam(),
+// `reuse_tangent` defaults to 5 on the pendulum (modified Newton across steps: 0.60 against
+// 1.36 ms per step at 8 elements, the tip equal to 1e-13; docs/benchmarks.md) and to full
+// Newton on the scenes with statics, where reusing the tangent costs more iterations than it saves.
+std::vector<ParamSpec> SolverParams(const char* tangent = "standard", int reuse = 1) {
+  return {QuadratureParam(), ElasticPathParam(), LinearSolverParam("blocklu"), ReuseTangentParam(reuse), ThreadsParam(),
           TangentParam(tangent)};
 }
 
@@ -197,7 +200,7 @@ class PendulumScene : public Scene {
         RhoInfParam("1"),
         OutputEveryParam(1),
     };
-    Append(&p, SolverParams());
+    Append(&p, SolverParams("standard", 5));
     p.push_back(CheckpointEveryParam());
     return p;
   }

@@ -95,8 +95,11 @@ ParamSpec CheckpointEveryParam() {
                    "last one); 0: only when interrupted",
                    0.0, 1e6);
 }
-ParamSpec ReuseTangentParam() {
-  return IntParam("reuse_tangent", 1, "Newton iterations per factorised tangent (1 = full Newton)", 1, 100);
+ParamSpec ReuseTangentParam(int def) {
+  return IntParam("reuse_tangent", def,
+                  "Newton solves per factorised tangent (1 = full Newton; dynamics keep the factorisation across "
+                  "steps of one size, renewed when the residual does not halve)",
+                  1, 100);
 }
 ParamSpec TangentParam(const std::string& def) {
   return ChoiceParam("tangent", def,
@@ -256,7 +259,6 @@ void RunDynamics(Model& m, const ParamSet& p, Recorder& rec, const std::function
     CaptureState(m, ga, step, &c);
     for (const auto& [name, x] : kept) c.values.emplace_back(name, *x);
     rec.SaveCheckpoint(c);
-    ga.InvalidateTangent();  // a resumed run starts without a kept factorisation: so does this one
   };
   const double dt = p.real("dt"), t_end = p.real("t_end");
   const long nsteps = StepCount(t_end, dt);

@@ -24,7 +24,7 @@ ParamSpec RhoInfParam(const std::string& def);
 ParamSpec LoadStepsParam(int def);
 ParamSpec AdaptiveParam();
 ParamSpec OutputEveryParam(int def);
-ParamSpec ReuseTangentParam();
+ParamSpec ReuseTangentParam(int def = 1);
 /// `tangent`: standard | mixed (mixed-stress Newton, NewtonOptions::mixed_tangent).
 ParamSpec TangentParam(const std::string& def);
 /// `threads`: threads of the element loop (ale::Model::SetThreads; results identical for any count).

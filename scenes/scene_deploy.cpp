@@ -429,7 +429,6 @@ class MovingBeamScene : public Scene {
       ck.layers = beam.layers();
       ck.values = {{"max_energy_jump", max_jump}};
       rec.SaveCheckpoint(ck);
-      ga->InvalidateTangent();  // a resumed run starts without a kept factorisation: so does this one
     };
     for (long k = resume ? resume->step + 1 : 1; k <= nsteps; ++k) {
       if (rec.StopRequested()) {

@@ -767,3 +767,38 @@ TEST(GeneralizedAlphaSteps, ModifiedNewtonKeepsTheFactorisationAcrossSteps) {
   ASSERT_TRUE(gb.Step(0.5 * h).ok);
   EXPECT_EQ(gb.factorizations(), before + 2);
 }
+
+TEST(GeneralizedAlphaSteps, RestoredTangentRepeatsTheRunThatKeptIt) {
+  // Modified Newton on the damped oscillator: a second integrator Reset to the first's state at
+  // step 7 and given its kept tangent must repeat the next steps bit for bit, with the same
+  // factorisation schedule (Reset alone keeps no tangent: the first step would refactorise).
+  GeneralizedAlphaOptions o;
+  o.rho_inf = 0.7;
+  o.newton.reuse_tangent = 4;
+  Oscillator a(1, 0.3, 400, 1, 0), b(1, 0.3, 400, 1, 0);
+  GeneralizedAlpha ga(a, o), gb(b, o);
+  ga.Initialize(0.0);
+  gb.Initialize(0.0);
+  const double h = 0.01;
+  for (int k = 0; k < 7; ++k) ASSERT_TRUE(ga.Step(h).ok);
+  const ale::KeptTangent kept = ga.kept_tangent();
+  ASSERT_GE(kept.uses, 0);
+  b.SetState(ga.time(), VectorXd::Constant(1, a.x()), VectorXd::Constant(1, a.v()), ga.accelerations());
+  gb.Reset(ga.time(), ga.accelerations(), ga.pseudo_accelerations(), ga.lambda());
+  EXPECT_EQ(gb.kept_tangent().uses, -1);  // Reset keeps nothing
+  ASSERT_TRUE(gb.RestoreTangent(kept));
+  EXPECT_EQ(gb.kept_tangent().uses, kept.uses);
+  const long fa = ga.factorizations(), fb = gb.factorizations();
+  for (int k = 0; k < 9; ++k) {
+    const StepReport ra = ga.Step(h), rb = gb.Step(h);
+    ASSERT_TRUE(ra.ok && rb.ok);
+    EXPECT_EQ(ra.newton_iterations, rb.newton_iterations);
+    EXPECT_EQ(a.x(), b.x()) << k;
+    EXPECT_EQ(a.v(), b.v()) << k;
+  }
+  EXPECT_EQ(ga.factorizations() - fa, gb.factorizations() - fb);
+  ale::KeptTangent bad = kept;
+  bad.q = VectorXd::Zero(2);
+  EXPECT_THROW(gb.RestoreTangent(bad), ale::InvalidArgument);
+  EXPECT_EQ(gb.kept_tangent().uses, -1);
+}

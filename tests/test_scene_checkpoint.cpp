@@ -11,7 +11,9 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -126,6 +128,13 @@ Checkpoint Sample() {
   c.ga_qdd = Eigen::VectorXd::Constant(5, 0.1);
   c.ga_pseudo = Eigen::VectorXd::Constant(5, -0.2);
   c.ga_lambda = Eigen::VectorXd::Constant(2, 1e-300);
+  c.ga_tangent_uses = 3;
+  c.ga_tangent_t = 0.041;
+  c.ga_tangent_h = 1e-3;
+  c.ga_tangent_q = Eigen::VectorXd::Constant(5, 0.3);
+  c.ga_tangent_v = Eigen::VectorXd::Constant(5, -0.4);
+  c.ga_tangent_qdd = Eigen::VectorXd::Constant(5, 0.5);
+  c.ga_tangent_lambda = Eigen::VectorXd::Constant(2, -0.6);
   c.layers = {0, 0.6, 1.2};
   c.values = {{"max", std::nan("")}};
   c.columns = {"t", "x"};
@@ -155,6 +164,13 @@ TEST_F(SceneCheckpoint, FileRoundTripsBitForBit) {
   EXPECT_EQ(r.ga_qdd, c.ga_qdd);
   EXPECT_EQ(r.ga_pseudo, c.ga_pseudo);
   EXPECT_EQ(r.ga_lambda, c.ga_lambda);
+  EXPECT_EQ(r.ga_tangent_uses, c.ga_tangent_uses);
+  EXPECT_EQ(r.ga_tangent_t, c.ga_tangent_t);
+  EXPECT_EQ(r.ga_tangent_h, c.ga_tangent_h);
+  EXPECT_EQ(r.ga_tangent_q, c.ga_tangent_q);
+  EXPECT_EQ(r.ga_tangent_v, c.ga_tangent_v);
+  EXPECT_EQ(r.ga_tangent_qdd, c.ga_tangent_qdd);
+  EXPECT_EQ(r.ga_tangent_lambda, c.ga_tangent_lambda);
   EXPECT_EQ(r.layers, c.layers);
   EXPECT_TRUE(std::isnan(r.value("max")));
   EXPECT_THROW(r.value("other"), CheckpointError);
@@ -196,10 +212,48 @@ TEST_F(SceneCheckpoint, CorruptTruncatedOrOtherVersionIsRefused) {
   EXPECT_NE(message().find("no checkpoint"), std::string::npos) << message();
 }
 
+// A version-1 file (written before checkpoints carried modified Newton's kept tangent) is
+// still read, as having no kept tangent. It is made here from a version-2 file by cutting the
+// tangent block out of the payload and re-sealing it (size field, FNV-1a 64 checksum).
+TEST_F(SceneCheckpoint, VersionOneFileIsReadWithoutAKeptTangent) {
+  const std::string path = (dir_ / "c.bin").string();
+  Checkpoint c = Sample();
+  c.ga_tangent_uses = -1;
+  c.ga_tangent_q = c.ga_tangent_v = c.ga_tangent_qdd = c.ga_tangent_lambda = Eigen::VectorXd();
+  ale::scenes::WriteCheckpoint(path, c);
+  std::string all = Slurp(path);
+  constexpr std::size_t kHead = 8 + 4 + 4 + 8;
+  // The block follows ga_lambda, whose last double is 1e-300: i64 −1, t, h, four empty vectors.
+  const double tiny = 1e-300;
+  const std::string marker(reinterpret_cast<const char*>(&tiny), sizeof tiny);
+  const std::size_t found = all.find(marker + marker);
+  ASSERT_NE(found, std::string::npos);
+  const std::size_t at = found + 2 * sizeof tiny;
+  std::int64_t uses;
+  std::memcpy(&uses, all.data() + at, sizeof uses);
+  ASSERT_EQ(uses, -1);
+  constexpr std::size_t kBlock = 8 + 8 + 8 + 4 * 8;
+  all.erase(at, kBlock);
+  std::string payload = all.substr(kHead, all.size() - kHead - 8);
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : payload) h = (h ^ ch) * 1099511628211ull;
+  const std::uint32_t one = 1;
+  const std::uint64_t size = payload.size();
+  std::memcpy(&all[8], &one, sizeof one);
+  std::memcpy(&all[16], &size, sizeof size);
+  std::memcpy(&all[all.size() - 8], &h, sizeof h);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << all;
+  const Checkpoint r = ale::scenes::ReadCheckpoint(path);
+  EXPECT_EQ(r.ga_tangent_uses, -1);
+  EXPECT_EQ(r.ga_lambda, c.ga_lambda);
+  EXPECT_EQ(r.layers, c.layers);
+  EXPECT_EQ(r.results.size(), 2u);
+}
+
 // Pendulum (hinged, gravity; ρ∞ = 1): checkpoints every 0.1 s, the rows after the last one
 // garbled, resumed: the same history as a run without checkpoints.
 TEST_F(SceneCheckpoint, PendulumResumeEqualsUninterruptedRun) {
-  const std::map<std::string, std::string> set{{"t_end", "0.35"}, {"elements", "2"}};
+  const std::map<std::string, std::string> set{{"t_end", "0.35"}, {"elements", "2"}, {"reuse_tangent", "1"}};
   ASSERT_EQ(RunCli("pendulum", set, dir_ / "ref"), 0);
   auto with = set;
   with["checkpoint_every"] = "0.1";
@@ -213,27 +267,23 @@ TEST_F(SceneCheckpoint, PendulumResumeEqualsUninterruptedRun) {
   ExpectSameRun(dir_ / "ref", dir_ / "b");
 }
 
-// Modified Newton (reuse_tangent = 5) keeps its factorisation across steps; a checkpoint drops
-// it, in the run that writes the checkpoint as in the one resumed from it, so the resumed run
-// repeats the uninterrupted run with the same checkpoint_every byte for byte. A run without
-// checkpoints refactorises at other steps: its states differ only within the Newton tolerance.
-TEST_F(SceneCheckpoint, ModifiedNewtonResumeEqualsUninterruptedRunWithTheSameCheckpoints) {
-  const std::map<std::string, std::string> set{
-      {"t_end", "0.35"}, {"elements", "2"}, {"reuse_tangent", "5"}, {"checkpoint_every", "0.1"}};
+// Modified Newton (reuse_tangent = 5) keeps its factorisation across steps; the checkpoint
+// carries the iterate it was formed at and resume re-forms it, so the resumed run repeats the
+// uninterrupted one (no checkpoints) byte for byte. Full Newton: the test above.
+TEST_F(SceneCheckpoint, ModifiedNewtonResumeEqualsUninterruptedRun) {
+  const std::map<std::string, std::string> set{{"t_end", "0.35"}, {"elements", "2"}, {"reuse_tangent", "5"}};
   ASSERT_EQ(RunCli("pendulum", set, dir_ / "ref"), 0);
-  ASSERT_EQ(RunCli("pendulum", set, dir_ / "b"), 0);
+  auto with = set;
+  with["checkpoint_every"] = "0.1";
+  ASSERT_EQ(RunCli("pendulum", with, dir_ / "b"), 0);
   const Checkpoint ck = ale::scenes::ReadCheckpoint((dir_ / "b" / "checkpoint.bin").string());
+  EXPECT_GE(ck.ga_tangent_uses, 0);
+  EXPECT_LT(ck.ga_tangent_uses, 5);
+  EXPECT_EQ(ck.ga_tangent_q.size(), ck.ga_qdd.size());
   Garble(dir_ / "b" / "history.csv", 1 + ck.rows + 10);
   std::string err;
   ASSERT_EQ(Cli({"resume", (dir_ / "b").string()}, &err), 0) << err;
   ExpectSameRun(dir_ / "ref", dir_ / "b");
-  auto without = set;
-  without.erase("checkpoint_every");
-  ASSERT_EQ(RunCli("pendulum", without, dir_ / "plain"), 0);
-  const json a = json::parse(std::ifstream(dir_ / "ref" / "summary.json"));
-  const json c = json::parse(std::ifstream(dir_ / "plain" / "summary.json"));
-  for (const char* k : {"tip_x", "tip_z"})
-    EXPECT_NEAR(a["final"][k].get<double>(), c["final"][k].get<double>(), 1e-9) << k;
 }
 
 // Dynamic cantilever with mass damping (the damping work E_damp is a running integral the

@@ -8,6 +8,15 @@
 #include "ale/errors.hpp"
 
 namespace ale {
+namespace {
+
+// Newton in Δq: Δq̇ = γ' Δq, Δq̈ = β' Δq (the equations are divided by β').
+void IterationCoefficients(const GeneralizedAlphaParameters& P, double h, double* beta_p, double* gamma_p) {
+  *beta_p = (1.0 - P.alpha_m) / (h * h * P.beta * (1.0 - P.alpha_f));
+  *gamma_p = P.gamma / (h * P.beta);
+}
+
+}  // namespace
 
 void GeneralizedAlphaOptions::Validate() const {
   ThrowIfNotFinite("ale::GeneralizedAlphaOptions", "rho_inf", rho_inf);
@@ -46,7 +55,7 @@ GeneralizedAlpha::GeneralizedAlpha(DaeSystem& system, const GeneralizedAlphaOpti
 void GeneralizedAlpha::Initialize(double t0) {
   ThrowIfNotFinite("ale::GeneralizedAlpha::Initialize", "t0", t0);
   t_ = t0;
-  factor_uses_ = -1;  // the factorisation below is not an iteration matrix
+  kept_.uses = -1;  // the factorisation below is not an iteration matrix
   Eigen::VectorXd a0;
   sys_.GetState(&q_, &v_, &a0);
   const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
@@ -69,7 +78,7 @@ void GeneralizedAlpha::Initialize(double t0) {
 void GeneralizedAlpha::Reset(double t, const Eigen::VectorXd& qdd, const Eigen::VectorXd& a_pseudo,
                              const Eigen::VectorXd& lambda) {
   const char* w = "ale::GeneralizedAlpha::Reset";
-  factor_uses_ = -1;
+  kept_.uses = -1;
   ThrowIfNotFinite(w, "t", t);
   const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
   ThrowIfNot(qdd.size() == n, w, "qdd size", static_cast<double>(qdd.size()), ("must equal the unknowns, " + std::to_string(n)).c_str());
@@ -85,6 +94,52 @@ void GeneralizedAlpha::Reset(double t, const Eigen::VectorXd& qdd, const Eigen::
   qdd_ = qdd;
   a_ = a_pseudo;
   lambda_ = lambda;
+}
+
+bool GeneralizedAlpha::FactorizeAt(double t1, double h, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                   const Eigen::VectorXd& qdd, const Eigen::VectorXd& lam, bool assemble) {
+  const int n = sys_.num_unknowns();
+  if (assemble) {
+    double beta_p, gamma_p, scale = 0.0;
+    IterationCoefficients(p_, h, &beta_p, &gamma_p);
+    Eigen::VectorXd r, phi;
+    sys_.Evaluate(t1, q, v, qdd, lam, 1.0, gamma_p / beta_p, 1.0 / beta_p, &r, &phi, &A_, &scale);
+    diag_ = Diagonal(A_, n);
+  }
+  kept_.uses = -1;
+  if (!kkt_.Factorize(&A_, n, sys_.pattern_version(), sys_.symmetric_tangent())) return false;
+  kept_.uses = 0;
+  kept_.t = t1;
+  kept_.h = h;
+  kept_.q = q;
+  kept_.v = v;
+  kept_.qdd = qdd;
+  kept_.lambda = lam;
+  factor_pattern_ = sys_.pattern_version();
+  return true;
+}
+
+KeptTangent GeneralizedAlpha::kept_tangent() const {
+  if (kept_.uses >= 0 && factor_pattern_ == sys_.pattern_version() && kept_.q.size() == sys_.num_unknowns()) return kept_;
+  return KeptTangent{};
+}
+
+bool GeneralizedAlpha::RestoreTangent(const KeptTangent& k) {
+  kept_.uses = -1;
+  if (k.uses < 0 || opt_.newton.reuse_tangent <= 1) return false;
+  const char* w = "ale::GeneralizedAlpha::RestoreTangent";
+  const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
+  const std::string un = "must equal the unknowns, " + std::to_string(n);
+  ThrowIfNot(k.q.size() == n, w, "q size", static_cast<double>(k.q.size()), un.c_str());
+  ThrowIfNot(k.v.size() == n, w, "v size", static_cast<double>(k.v.size()), un.c_str());
+  ThrowIfNot(k.qdd.size() == n, w, "qdd size", static_cast<double>(k.qdd.size()), un.c_str());
+  ThrowIfNot(k.lambda.size() == m, w, "lambda size", static_cast<double>(k.lambda.size()),
+             ("must equal the multipliers, " + std::to_string(m)).c_str());
+  ThrowIfNotPositive(w, "h", k.h);
+  const bool ok = FactorizeAt(k.t, k.h, k.q, k.v, k.qdd, k.lambda, true);
+  sys_.SetState(t_, q_, v_, qdd_);  // the evaluation above was at another iterate
+  if (ok) kept_.uses = k.uses;
+  return ok;
 }
 
 bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, double* error) {
@@ -112,22 +167,22 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     sys_.SetTangentIncrement(&dq0);
   }
   // Newton in Δq: Δq̇ = γ' Δq, Δq̈ = β' Δq; the equations are divided by β'.
-  const double beta_p = (1.0 - P.alpha_m) / (h * h * P.beta * (1.0 - P.alpha_f));
-  const double gamma_p = P.gamma / (h * P.beta);
+  double beta_p, gamma_p;
+  IterationCoefficients(P, h, &beta_p, &gamma_p);
   const double cM = 1.0, cC = gamma_p / beta_p, cK = 1.0 / beta_p;
   Eigen::VectorXd r, phi;
   double scale = 0.0, inc = 1.0;
   // A factorisation kept from an earlier step of the same size serves on (modified Newton);
   // otherwise since_factor = reuse_tangent forces one first. (Step(h) takes t_end − t as the
   // last sub-step, which differs from h by round-off: "the same size" allows for that.)
-  const bool carry = opt_.newton.reuse_tangent > 1 && factor_uses_ >= 0 && std::abs(factor_h_ - h) <= 1e-12 * h &&
+  const bool carry = opt_.newton.reuse_tangent > 1 && kept_.uses >= 0 && std::abs(kept_.h - h) <= 1e-12 * h &&
                      factor_pattern_ == sys_.pattern_version() && diag_.size() == n;
-  int since_factor = carry ? factor_uses_ : opt_.newton.reuse_tangent;
+  int since_factor = carry ? kept_.uses : opt_.newton.reuse_tangent;
   struct KeepUses {  // records the solves made with the factorisation on every exit
     int* since;
     int* out;
     ~KeepUses() { *out = *since; }
-  } keep_uses{&since_factor, &factor_uses_};
+  } keep_uses{&since_factor, &kept_.uses};
   double last_res = 1e300;
   for (int it = 0; it <= opt_.newton.max_iterations; ++it) {
     const bool refactor = since_factor >= opt_.newton.reuse_tangent;
@@ -188,14 +243,12 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     }
     last_res = res;
     if (since_factor >= opt_.newton.reuse_tangent) {
-      if (!kkt_.Factorize(&A_, n, sys_.pattern_version(), sys_.symmetric_tangent())) {
+      if (!FactorizeAt(t1, h, q, v, qdd, lam, false)) {
         *why = "singular iteration matrix";
         since_factor = -1;  // nothing valid to keep
         return false;
       }
       since_factor = 0;
-      factor_h_ = h;
-      factor_pattern_ = sys_.pattern_version();
     }
     ++since_factor;
     Eigen::VectorXd b(n + m);

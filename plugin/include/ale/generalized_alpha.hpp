@@ -66,6 +66,15 @@ struct StepReport {
   std::string message;      ///< failure reason
 };
 
+/// The iterate at which modified Newton formed the iteration matrix it keeps factorised
+/// (newton.reuse_tangent > 1), so that a checkpoint can carry it: RestoreTangent re-forms the
+/// same matrix and a resumed run repeats the uninterrupted one.
+struct KeptTangent {
+  int uses = -1;  ///< Newton solves made with it so far; −1: none kept
+  double t = 0.0, h = 0.0;  ///< the sub-step's end time and size (the matrix depends on h)
+  Eigen::VectorXd q, v, qdd, lambda;  ///< the iterate, in unknown space
+};
+
 class GeneralizedAlpha {
  public:
   GeneralizedAlpha(DaeSystem& system, const GeneralizedAlphaOptions& options);
@@ -93,9 +102,17 @@ class GeneralizedAlpha {
   const GeneralizedAlphaOptions& options() const { return opt_; }
   /// Modified Newton (newton.reuse_tangent = k > 1) keeps a factorised iteration matrix for up
   /// to k solves, across steps of the same size too (the matrix depends on h); it is renewed
-  /// when the residual does not halve. This drops the kept factorisation (checkpoints call it,
-  /// so a resumed run repeats the uninterrupted one).
-  void InvalidateTangent() { factor_uses_ = -1; }
+  /// when the residual does not halve, h or the pattern changes, and after Initialize/Reset.
+  /// This drops it.
+  void InvalidateTangent() { kept_.uses = -1; }
+  /// The kept iteration matrix's iterate (uses = −1: none, or none valid for the system's
+  /// present pattern).
+  KeptTangent kept_tangent() const;
+  /// After Reset: re-forms the iteration matrix at k's iterate and factorises it, so that the
+  /// next steps reuse it as the run that saved k would have. Nothing is kept when k.uses < 0,
+  /// or when modified Newton is off. Throws ale::InvalidArgument for vectors of the wrong size;
+  /// returns false (nothing kept) if the matrix cannot be factorised.
+  bool RestoreTangent(const KeptTangent& k);
   /// The sub-step size the error controller will try next (0: none yet, Step(h) tries h).
   double next_step_size() const { return h_next_; }
   /// Restores the controller's next size (checkpoints: resuming gives the same step sequence).
@@ -115,10 +132,13 @@ class GeneralizedAlpha {
   SparseMatrix A_;
   Eigen::VectorXd diag_;
   double h_next_ = 0.0;
-  // The factorisation kept for modified Newton: solves made with it (−1: none valid), and
-  // the sub-step size and pattern it was made for.
-  int factor_uses_ = -1;
-  double factor_h_ = 0.0;
+  /// Forms A_ (and diag_) at an iterate of a sub-step of size h ending at t1 and factorises it,
+  /// recording the iterate in kept_ (uses = 0); false if the matrix is singular.
+  bool FactorizeAt(double t1, double h, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& qdd,
+                   const Eigen::VectorXd& lam, bool assemble);
+  // The factorisation kept for modified Newton (kept_.uses = −1: none valid) and the pattern
+  // version it was made for.
+  KeptTangent kept_;
   int factor_pattern_ = -1;
 };
 
