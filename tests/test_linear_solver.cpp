@@ -5,6 +5,7 @@
 #include <random>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <string>
 
 #include "ale/constraints.hpp"
@@ -193,6 +194,61 @@ TEST(BlockLU, FallsBackToSparseLUOnASingularSchurComplement) {
   const Eigen::Vector3d x0(1.0, -2.0, 3.0);
   const Eigen::VectorXd b = A * Eigen::VectorXd(x0);
   EXPECT_LT((s.Solve(b) - Eigen::VectorXd(x0)).lpNorm<Eigen::Infinity>(), 1e-14);
+}
+
+TEST(BlockLU, TwistedEliminationIsExactAndTheSameForAnyThreadCount) {
+  // A non-symmetric band matrix of 300 unknowns (bandwidth 3: 100 levels of 3): eliminated from
+  // both ends towards the middle level, in one thread or two (one half each). The solution is
+  // A⁻¹ b to round-off, and the two thread counts agree bit for bit.
+  const int N = 300;
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  ale::Triplets t;
+  for (int i = 0; i < N; ++i) {
+    t.emplace_back(i, i, 8.0 + U(gen));
+    for (int d = 1; d <= 3 && i + d < N; ++d) {
+      t.emplace_back(i, i + d, U(gen));
+      t.emplace_back(i + d, i, U(gen));
+    }
+  }
+  SparseMatrix A(N, N);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(N, -1.0, 2.0);
+  const Eigen::VectorXd b = A * x0;
+  ale::LinearSolver one(LinearSolverKind::kBlockLU), two(LinearSolverKind::kBlockLU);
+  two.set_threads(2);
+  ASSERT_TRUE(one.Factorize(A, 1));
+  ASSERT_TRUE(two.Factorize(A, 1));
+  EXPECT_STREQ(one.last_backend(), "blocklu");
+  EXPECT_STREQ(two.last_backend(), "blocklu");
+  const Eigen::VectorXd x1 = one.Solve(b), x2 = two.Solve(b);
+  EXPECT_LT((x1 - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_EQ((x1 - x2).lpNorm<Eigen::Infinity>(), 0.0);
+  // And against Eigen's dense LU of the same matrix.
+  const Eigen::VectorXd xd = Eigen::MatrixXd(A).partialPivLu().solve(b);
+  EXPECT_LT((x1 - xd).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+TEST(BlockLU, FallsBackWhenTheBottomEliminationMeetsASingularBlock) {
+  // Tridiagonal, 9 levels of one unknown: diagonal 4 except the last two (1), off-diagonals 1.
+  // From the bottom T_8 = 1 and T_7 = 1 − 1·1/1 = 0: the twisted elimination stops there (a
+  // top-down chain would not: its last pivots are −0.37 and 0.73) and the solver falls back to
+  // SparseLU, which solves the non-singular matrix.
+  const int N = 9;
+  ale::Triplets t;
+  for (int i = 0; i < N; ++i) {
+    t.emplace_back(i, i, i >= N - 2 ? 1.0 : 4.0);
+    if (i + 1 < N) t.emplace_back(i, i + 1, 1.0), t.emplace_back(i + 1, i, 1.0);
+  }
+  SparseMatrix A(N, N);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  ale::LinearSolver s(LinearSolverKind::kBlockLU);
+  ASSERT_TRUE(s.Factorize(A, 1));
+  EXPECT_STREQ(s.last_backend(), "sparselu");
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(N, 1.0, 2.0);
+  EXPECT_LT((s.Solve(A * x0) - x0).lpNorm<Eigen::Infinity>(), 1e-13);
 }
 
 TEST(LinearSolver, ParsesBlockLU) {

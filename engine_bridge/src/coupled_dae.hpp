@@ -46,6 +46,7 @@ class CoupledDae : public DaeSystem {
   void GetState(Eigen::VectorXd* z, Eigen::VectorXd* zd, Eigen::VectorXd* zdd) const override;
   void SetState(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& zd, const Eigen::VectorXd& zdd) override;
   void SetLoadFactor(double f) override { model().SetLoadFactor(f); }
+  int threads() const override { return model().threads(); }
 
   /// The accepted state as a Simbody State (time, rigid q, u, flexible z), realized to Velocity.
   const SimTK::State& state() const { return base_; }

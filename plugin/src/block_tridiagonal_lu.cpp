@@ -79,6 +79,7 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
     if (size_[k] > max_level) return false;
     for (int p = start_[k]; p < start_[k + 1]; ++p) pos[perm_[p]] = p - start_[k];
   }
+  mid_ = K >= kMinTwistedLevels ? K / 2 : K - 1;
   D_.resize(K);
   U_.resize(K);
   L_.resize(K);
@@ -87,7 +88,9 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   for (int k = 0; k < K; ++k) {
     D_[k].setZero(size_[k], size_[k]);
     U_[k].setZero(size_[k], k + 1 < K ? size_[k + 1] : 0);
-    X_[k].setZero(size_[k], k + 1 < K ? size_[k + 1] : 0);
+    // X_k = S_k⁻¹ U_k above the middle, Y_k = T_k⁻¹ L_k below it.
+    if (k < mid_) X_[k].setZero(size_[k], size_[k + 1]);
+    else if (k > mid_) X_[k].setZero(size_[k], size_[k - 1]);
     L_[k].setZero(size_[k], k > 0 ? size_[k - 1] : 0);
     lu_[k] = Eigen::PartialPivLU<Eigen::MatrixXd>(size_[k]);
   }
@@ -110,27 +113,73 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   return true;
 }
 
-bool BlockTridiagonalLU::Factorize(const SparseMatrix& A) {
+namespace {
+
+// Factorises block D (partial pivoting) into lu; false if its smallest pivot is below 1e-13
+// of its largest entry.
+bool FactorBlock(const Eigen::MatrixXd& D, Eigen::PartialPivLU<Eigen::MatrixXd>* lu) {
+  const double scale = D.cwiseAbs().maxCoeff();
+  lu->compute(D);
+  const double pivot = lu->matrixLU().diagonal().cwiseAbs().minCoeff();
+  return pivot > 1e-13 * scale;
+}
+
+}  // namespace
+
+bool BlockTridiagonalLU::Sweep(bool from_top, int* bad) {
+  const int K = num_levels();
+  if (from_top) {
+    for (int k = 0; k < mid_; ++k) {
+      if (!FactorBlock(D_[k], &lu_[k])) {
+        *bad = k;
+        return false;
+      }
+      X_[k] = lu_[k].solve(U_[k]);
+      D_[k + 1].noalias() -= L_[k + 1] * X_[k];  // level mid_ is only touched by this sweep ...
+    }
+  } else {
+    for (int k = K - 1; k > mid_; --k) {
+      if (!FactorBlock(D_[k], &lu_[k])) {
+        *bad = k;
+        return false;
+      }
+      X_[k] = lu_[k].solve(L_[k]);
+      if (k - 1 > mid_) D_[k - 1].noalias() -= U_[k - 1] * X_[k];  // ... and this one stops before it
+    }
+  }
+  return true;
+}
+
+bool BlockTridiagonalLU::Factorize(const SparseMatrix& A, int threads) {
   if (nnz_ != A.nonZeros()) return false;
   const int K = num_levels();
   // U_k and L_k hold only pattern entries (overwritten below); D_k was overwritten by S_k.
   for (int k = 0; k < K; ++k) D_[k].setZero();
   const double* val = A.valuePtr();
   for (long p = 0; p < nnz_; ++p) *dest_[p] = val[p];
-  for (int k = 0; k < K; ++k) {
-    const double scale = D_[k].cwiseAbs().maxCoeff();
-    lu_[k].compute(D_[k]);
-    const double pivot = lu_[k].matrixLU().diagonal().cwiseAbs().minCoeff();
-    if (!(pivot > 1e-13 * scale)) {
-      if (std::getenv("ALE_DEBUG_BLOCKLU"))
-        std::fprintf(stderr, "blocklu: level %d of %d (size %d): pivot %.3e, block scale %.3e\n", k, K, size_[k], pivot,
-                     scale);
-      return false;
+  bool ok_top = true, ok_bottom = true;
+  int bad_top = -1, bad_bottom = -1;
+  if (threads > 1 && mid_ > 0 && mid_ < K - 1) {
+#pragma omp parallel sections num_threads(2)
+    {
+#pragma omp section
+      ok_top = Sweep(true, &bad_top);
+#pragma omp section
+      ok_bottom = Sweep(false, &bad_bottom);
     }
-    if (k + 1 < K && size_[k + 1] > 0) {
-      X_[k] = lu_[k].solve(U_[k]);
-      D_[k + 1].noalias() -= L_[k + 1] * X_[k];
-    }
+  } else {
+    ok_top = Sweep(true, &bad_top);
+    ok_bottom = ok_top && Sweep(false, &bad_bottom);
+  }
+  int bad = !ok_top ? bad_top : !ok_bottom ? bad_bottom : -1;
+  if (bad < 0) {
+    if (mid_ + 1 < K) D_[mid_].noalias() -= U_[mid_] * X_[mid_ + 1];
+    if (!FactorBlock(D_[mid_], &lu_[mid_])) bad = mid_;
+  }
+  if (bad >= 0) {
+    if (std::getenv("ALE_DEBUG_BLOCKLU"))
+      std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): singular block\n", bad, K, size_[bad], mid_);
+    return false;
   }
   return true;
 }
@@ -139,13 +188,26 @@ Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
   const int K = num_levels(), N = static_cast<int>(perm_.size());
   Eigen::VectorXd g(N), t;
   for (int p = 0; p < N; ++p) g[p] = b[perm_[p]];
-  for (int k = 0; k < K; ++k) {
-    t = g.segment(start_[k], size_[k]);
-    if (k > 0) t.noalias() -= L_[k] * g.segment(start_[k - 1], size_[k - 1]);
-    g.segment(start_[k], size_[k]) = lu_[k].solve(t);
+  const auto seg = [&](int k) { return g.segment(start_[k], size_[k]); };
+  // Forward elimination from both ends: g_k ← S_k⁻¹ (g_k − L_k g_{k−1}) above the middle,
+  // g_k ← T_k⁻¹ (g_k − U_k g_{k+1}) below it; then the middle level.
+  for (int k = 0; k < mid_; ++k) {
+    t = seg(k);
+    if (k > 0) t.noalias() -= L_[k] * seg(k - 1);
+    seg(k) = lu_[k].solve(t);
   }
-  for (int k = K - 2; k >= 0; --k)
-    g.segment(start_[k], size_[k]).noalias() -= X_[k] * g.segment(start_[k + 1], size_[k + 1]);
+  for (int k = K - 1; k > mid_; --k) {
+    t = seg(k);
+    if (k + 1 < K) t.noalias() -= U_[k] * seg(k + 1);
+    seg(k) = lu_[k].solve(t);
+  }
+  t = seg(mid_);
+  if (mid_ > 0) t.noalias() -= L_[mid_] * seg(mid_ - 1);
+  if (mid_ + 1 < K) t.noalias() -= U_[mid_] * seg(mid_ + 1);
+  seg(mid_) = lu_[mid_].solve(t);
+  // Back substitution outwards from the middle.
+  for (int k = mid_ - 1; k >= 0; --k) seg(k).noalias() -= X_[k] * seg(k + 1);
+  for (int k = mid_ + 1; k < K; ++k) seg(k).noalias() -= X_[k] * seg(k - 1);
   Eigen::VectorXd x(N);
   for (int p = 0; p < N; ++p) x[perm_[p]] = g[p];
   return x;

@@ -9,8 +9,17 @@
 //   S_0 = D_0,  X_k = S_k⁻¹ U_k,  S_{k+1} = D_{k+1} − L_{k+1} X_k,
 // with a dense partial-pivoting LU of every S_k: ≈ 4.7 n_k³ flop per level and no fill outside
 // the blocks (a general sparse LU of the helix spends most of its time on symbolic work for the
-// same band). There is no pivoting between levels: a numerically singular S_k (relative pivot
-// below 1e-13) makes Factorize return false, and the caller falls back to a sparse LU.
+// same band).
+//
+// Twisted order ("burn at both ends"): the chain is eliminated from both ends towards a middle
+// level m, so that two threads can take one half each —
+//   top:    S_0 = D_0,          X_k = S_k⁻¹ U_k,  S_{k+1} = D_{k+1} − L_{k+1} X_k      (k < m),
+//   bottom: T_{K−1} = D_{K−1},  Y_k = T_k⁻¹ L_k,  T_{k−1} = D_{k−1} − U_{k−1} Y_k      (k > m),
+//   middle: M = D_m − L_m X_{m−1} − U_m Y_{m+1}.
+// The order is the same for every thread count (the results are too); with fewer than
+// kMinTwistedLevels levels m = K − 1 (the plain forward chain). There is no pivoting between
+// levels: a numerically singular block (relative pivot below 1e-13) makes Factorize return
+// false, and the caller falls back to a sparse LU.
 // ALE_DEBUG_BLOCKLU=1 prints the level sizes and any rejected pivot on stderr.
 #pragma once
 
@@ -28,16 +37,23 @@ class BlockTridiagonalLU {
   /// level would be wider than `max_level` (then the block form is not worth it).
   bool Analyze(const SparseMatrix& A, int max_level = 512);
   /// Numeric factorisation of A (same pattern as analysed). False if a block is singular.
-  bool Factorize(const SparseMatrix& A);
+  /// threads ≥ 2 runs the two halves of the twisted elimination concurrently (OpenMP).
+  bool Factorize(const SparseMatrix& A, int threads = 1);
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
   int num_levels() const { return static_cast<int>(size_.size()); }
   int max_level() const;
+  /// The level where the two eliminations meet.
+  int middle_level() const { return mid_; }
+  static constexpr int kMinTwistedLevels = 8;
 
  private:
   std::vector<int> perm_;    // level order → original index
   std::vector<int> start_;   // first position of each level in level order (num_levels + 1)
   std::vector<int> size_;
-  std::vector<Eigen::MatrixXd> D_, U_, L_, X_;  // D_k (S_k after factorising), U_k, L_k, X_k
+  /// Eliminates levels [k0, k1) of one end; false (and *bad = the level) on a singular block.
+  bool Sweep(bool from_top, int* bad);
+  std::vector<Eigen::MatrixXd> D_, U_, L_, X_;  // D_k (S_k / T_k / M after factorising), U_k, L_k, X_k or Y_k
+  int mid_ = 0;
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu_;
   std::vector<double*> dest_;  // where each non-zero of A goes
   long nnz_ = -1;

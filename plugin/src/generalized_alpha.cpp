@@ -62,6 +62,7 @@ void GeneralizedAlpha::Initialize(double t0) {
   const Eigen::VectorXd zero_a = Eigen::VectorXd::Zero(n), zero_l = Eigen::VectorXd::Zero(m);
   Eigen::VectorXd r, phi;
   sys_.Evaluate(t_, q_, v_, zero_a, zero_l, 1.0, 0.0, 0.0, &r, &phi, &A_, nullptr);
+  kkt_.set_threads(sys_.threads());
   if (!kkt_.Factorize(&A_, n, sys_.pattern_version(), sys_.symmetric_tangent())) {
     throw ComputationError("ale::GeneralizedAlpha::Initialize: the mass matrix (with constraints) is singular at t = " +
                            std::to_string(t0) + "; check that every free coordinate carries mass or is constrained");
@@ -107,6 +108,7 @@ bool GeneralizedAlpha::FactorizeAt(double t1, double h, const Eigen::VectorXd& q
     diag_ = Diagonal(A_, n);
   }
   kept_.uses = -1;
+  kkt_.set_threads(sys_.threads());
   if (!kkt_.Factorize(&A_, n, sys_.pattern_version(), sys_.symmetric_tangent())) return false;
   kept_.uses = 0;
   kept_.t = t1;

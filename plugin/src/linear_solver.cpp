@@ -71,7 +71,7 @@ bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version, bool sy
       impl_->block_version = pattern_version;
       ++symbolic_count_;
     }
-    if (impl_->block_ok && impl_->block.Factorize(A)) {
+    if (impl_->block_ok && impl_->block.Factorize(A, threads_)) {
       used_block_ = true;
       last_backend_ = "blocklu";
       return true;

@@ -86,6 +86,7 @@ int NewtonIterations(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, S
         sys.Evaluate(0.0, qt, zero, zero, mt, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
         tan.diag = Diagonal(A, n);
       }
+      kkt.set_threads(sys.threads());
       if (!kkt.Factorize(&A, n, sys.pattern_version(), sys.symmetric_tangent())) {
         *why = "singular iteration matrix";
         tan.valid = false;

@@ -60,6 +60,10 @@ class DaeSystem {
     return false;
   }
 
+  /// Threads the solvers may use for the factorisation of this system's iteration matrix
+  /// (the system's own thread count: Model::SetThreads). Default 1.
+  virtual int threads() const { return 1; }
+
   /// Scales every external load (statics: the load factor λ of the load stepping).
   virtual void SetLoadFactor(double factor) = 0;
 };

@@ -44,6 +44,11 @@ class LinearSolver {
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
 
   LinearSolverKind kind() const { return kind_; }
+  /// Threads of the numeric factorisation (blocklu: the two halves of its twisted elimination
+  /// run concurrently with 2 or more; the other backends ignore it). The result does not depend
+  /// on it.
+  void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
+  int threads() const { return threads_; }
   long symbolic_count() const { return symbolic_count_; }
   long numeric_count() const { return numeric_count_; }
 
@@ -51,7 +56,7 @@ class LinearSolver {
   struct Impl;
   LinearSolverKind kind_;
   std::unique_ptr<Impl> impl_;
-  int version_ = -1, chol_version_ = -1;
+  int version_ = -1, chol_version_ = -1, threads_ = 1;
   long symbolic_count_ = 0, numeric_count_ = 0;
   bool used_cholesky_ = false, used_block_ = false;
   const char* last_backend_ = "none";

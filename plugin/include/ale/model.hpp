@@ -175,7 +175,7 @@ class Model : public DaeSystem {
   /// share no coordinate, the groups in a fixed order, so every entry of r and A receives its
   /// contributions in the same order.
   void SetThreads(int threads);
-  int threads() const { return threads_; }
+  int threads() const override { return threads_; }
   /// Number of colour groups of the element loop (2 for a beam one element across).
   int num_element_colors() const { return static_cast<int>(colors_.size()); }
 

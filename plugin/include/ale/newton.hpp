@@ -42,6 +42,7 @@ class KktSolver {
   /// Solves for [Δq; Δλ] given the right-hand side [b_q; b_φ] (unscaled).
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
   const LinearSolver& linear_solver() const { return solver_; }
+  void set_threads(int threads) { solver_.set_threads(threads); }
 
  private:
   LinearSolver solver_;
