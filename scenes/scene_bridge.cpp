@@ -51,6 +51,7 @@ class SpinUpScene : public Scene {
         TEndParam("20"),
         RhoInfParam("0.8"),
         OutputEveryParam(5),
+        ThreadsParam(),
     };
     p.insert(p.end(), more.begin(), more.end());
     return p;
@@ -71,6 +72,7 @@ class SpinUpScene : public Scene {
     BeamSpec bs = BeamSpecFrom(p);
     bs.root = Vec3(R, 0, 0);
     const int beam = AddBeamAlongX(flex.updModel(), bs, ElementOptionsFrom(p));
+    flex.updModel().SetThreads(ThreadsFrom(p));
     flex.addFaceClamp(beam, 0, hub);
     SimTK::State s = system.realizeTopology();
 
@@ -128,6 +130,7 @@ class FreeSpinScene : public Scene {
         TEndParam("2"),
         RhoInfParam("1"),
         OutputEveryParam(10),
+        ThreadsParam(),
     };
     p.insert(p.end(), more.begin(), more.end());
     return p;
@@ -146,6 +149,7 @@ class FreeSpinScene : public Scene {
     BeamSpec bs = BeamSpecFrom(p);
     Model& model = flex.updModel();
     const int beam = AddBeamAlongX(model, bs, ElementOptionsFrom(p));
+    model.SetThreads(ThreadsFrom(p));
     PreloadChordwise(&model, beam, bs, ElementOptionsFrom(p), p.real("delta0"));
     const double w0 = p.real("omega0");
     SetRigidRotationVelocity(&model, beam, Vec3(0, 0, w0));

@@ -23,6 +23,7 @@ struct HubDeployConfig {
   double width = 0.154, thickness = 0.00952;
   Material mat;
   ElementOptions element;
+  int threads = 1;  // of the element loop of every model built (scene parameter `threads`)
   double L0 = 1.8, speed = 0.1, L_max = 0.9, nominal = 0.6;
 };
 
@@ -31,6 +32,7 @@ struct HubDeployConfig {
 /// L0 + v t; its nodes are held by the exit-guide coupling (not fixed in the model).
 std::unique_ptr<Model> BuildBeam(const HubDeployConfig& c, const std::vector<double>& layers) {
   auto m = std::make_unique<Model>();
+  m->SetThreads(c.threads);
   BoxMeshSpec ms;
   ms.width = c.width;
   ms.height = c.thickness;
@@ -95,6 +97,7 @@ class HubDeployScene : public Scene {
         ElasticPathParam(),
         LinearSolverParam(),
         ReuseTangentParam(),
+        ThreadsParam(),
     };
   }
 
@@ -104,6 +107,7 @@ class HubDeployScene : public Scene {
     c.thickness = p.real("thickness");
     c.mat = Material{p.real("E"), p.real("nu"), p.real("rho")};
     c.element = ElementOptionsFrom(p);
+    c.threads = ThreadsFrom(p);
     c.L0 = p.real("L_start");
     c.speed = p.real("speed");
     c.L_max = p.real("L_max");

@@ -20,6 +20,7 @@ struct CraneConfig {
   double width = 0.05, thickness = 0.005;
   Material mat;
   ElementOptions element;
+  int threads = 1;  // of the element loop of every model built (scene parameter `threads`)
   double L0 = 3, hoist = 0.1, ramp = 1, boom_length = 2, boom_height = 4;
   /// Hoisted length s(t), its rate and acceleration: the speed ramps up smoothly over `ramp`
   /// (v(t) = v (1 − cos(π t / ramp)) / 2), then stays at v.
@@ -41,6 +42,7 @@ struct CraneConfig {
 /// upwards. Width along Z, thickness along X. The guide layer's h is prescribed L0 − s(t).
 std::unique_ptr<Model> BuildStrip(const CraneConfig& c, const std::vector<double>& layers) {
   auto m = std::make_unique<Model>();
+  m->SetThreads(c.threads);
   BoxMeshSpec ms;
   ms.width = c.width;
   ms.height = c.thickness;
@@ -103,6 +105,7 @@ class CraneScene : public Scene {
         ElasticPathParam(),
         LinearSolverParam(),
         ReuseTangentParam(),
+        ThreadsParam(),
     };
   }
 
@@ -112,6 +115,7 @@ class CraneScene : public Scene {
     c.thickness = p.real("thickness");
     c.mat = Material{p.real("E"), p.real("nu"), p.real("rho")};
     c.element = ElementOptionsFrom(p);
+    c.threads = ThreadsFrom(p);
     c.L0 = p.real("L_start");
     c.hoist = p.real("hoist_speed");
     c.ramp = p.real("hoist_ramp");

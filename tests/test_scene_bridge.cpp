@@ -103,6 +103,24 @@ TEST_F(SceneBridge, SpinUpStaysBoundedAndFollowsTheAssumedModeModel) {
   EXPECT_LT(double(r.summary["results"]["max_coupling_slope_error"]), 1e-9);
 }
 
+TEST_F(SceneBridge, ThreadsDoNotChangeTheResults) {
+  // The element loop runs in colour groups in a fixed order (ale::Model::SetThreads), so two
+  // threads must reproduce one thread bit for bit through the bridge (crane: strip, payload,
+  // slewing boom; free_spin: a bent beam on a free hub).
+  const std::map<std::string, std::string> one{{"t_end", "0.3"}, {"threads", "1"}, {"output_every", "1"}};
+  auto two = one;
+  two["threads"] = "2";
+  for (const char* scene : {"crane", "free_spin"}) {
+    const auto a = ale_test::RunSceneInDir(scene, one, dir_ / (std::string(scene) + "1"));
+    const auto b = ale_test::RunSceneInDir(scene, two, dir_ / (std::string(scene) + "2"));
+    ASSERT_EQ(a.outcome.status, "ok") << scene << ": " << a.outcome.message;
+    ASSERT_EQ(b.outcome.status, "ok") << scene << ": " << b.outcome.message;
+    ASSERT_EQ(a.history.rows.size(), b.history.rows.size()) << scene;
+    EXPECT_EQ(a.history.rows, b.history.rows) << scene;
+    EXPECT_EQ(a.summary["events"], b.summary["events"]) << scene;
+  }
+}
+
 TEST_F(SceneBridge, CraneGuideCarriesTheWeightAndMergesCleanly) {
   // After the hoisting speed has ramped up (t > 1.5 s) the payload rises at a constant speed and
   // swings by less than 0.03 rad, so the guide's vertical reaction on the strip is the weight

@@ -156,6 +156,9 @@ TEST_F(SceneCli, DescribeEveryScene) {
     EXPECT_EQ(j["scene"], name);
     EXPECT_TRUE(j["summary"].is_string());
     ASSERT_TRUE(j["parameters"].is_array()) << name;
+    bool threads = false;  // issue 7: every scene takes `threads` (element loop, OpenMP)
+    for (const auto& p : j["parameters"]) threads = threads || p["name"] == "threads";
+    EXPECT_TRUE(threads) << name << " has no 'threads' parameter";
     for (const auto& p : j["parameters"]) {
       for (const char* k : {"name", "type", "default", "unit", "meaning", "min", "max", "choices"}) {
         EXPECT_TRUE(p.contains(k)) << name << ": " << k;
