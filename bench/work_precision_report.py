@@ -102,11 +102,23 @@ if ref:
              "Same reference. `invariant` integrates exactly (equal to 7-point quadrature)."),
             ("pendulum_solver", "Pendulum, 8 elements, dt = 1e-3: linear solver", "Same reference."),
             ("pendulum_threads", "Pendulum, 8 elements, dt = 1e-3: threads",
-             "Same reference; results are identical for every thread count (tested).")]:
+             "Same reference; results are identical for every thread count (tested)."),
+            ("pendulum_newton", "Pendulum, dt = 1e-3: full vs modified Newton (reuse_tangent)",
+             "Same reference. `e8_reuse5`: 8 elements, one factorisation per 5 Newton solves, kept across "
+             "steps (renewed when the residual does not halve); the scene's default is 5. The |Δ tip| is the "
+             "discretisation error; modified and full Newton agree to ~1e-13 m."),
+            ("pendulum_rho", "Pendulum, 8 elements, dt = 1e-3: numerical dissipation rho_inf",
+             "Same reference (rho_inf = 1). rho_inf < 1 damps the high frequencies: the energy drift column "
+             "shows the energy it removes."),
+            ("pendulum_output", "Pendulum, 8 elements, dt = 1e-3: history rows (sensors and energies)",
+             "Same reference. Sensors and energies are evaluated only for the rows written; the energy drift is "
+             "then sampled at those rows only.")]:
         s = study(name)
         if s:
-            table(title, ["setting", "|Δ tip| [m]", "wall s", "wall ms/step", "CPU ms/step", "Newton it./step"],
-                  [[r["label"], g(perr(r)), g(r["t"]), g(1e3 * r["t"] / r["steps"]), g(1e3 * r["cpu"] / r["steps"]),
+            table(title, ["setting", "|Δ tip| [m]", "energy drift / E_kin,max", "wall s", "wall ms/step",
+                          "CPU ms/step", "Newton it./step"],
+                  [[r["label"], g(perr(r)), g(result(r, "energy_drift_max") / result(r, "kinetic_energy_max")),
+                    g(r["t"]), g(1e3 * r["t"] / r["steps"]), g(1e3 * r["cpu"] / r["steps"]),
                     g(r["iters"] / r["steps"], 2)] for r in s], note)
 
 # 3. helix
@@ -133,6 +145,15 @@ if h:
           "(1000 steps). A |Δ| of 1e-13 is plotted for exact agreement.")
     plots.append(("wp_helix.png", "helix: torsion error vs work", "wall time [s]",
                   "|torsion/pi - reference|", list(series.items())))
+    s = study("helix_grid")
+    if s:
+        table("Helix, mixed tangent, 100 load steps: elements and elastic path",
+              ["setting", "torsion/π", "|Δ| vs " + best["label"], "|Δ| vs paper 0.2556", "wall s", "CPU s",
+               "Newton it."],
+              [[r["label"], g(result(r, "final_torsion_over_pi"), 7), g(abs(result(r, "final_torsion_over_pi") - tb)),
+                g(abs(result(r, "final_torsion_over_pi") - 0.2556)), g(r["t"]), g(r["cpu"]), r["iters"]] for r in s],
+              "Same reference (100 elements, invariant path, 1000 steps): the differences are the discretisation "
+              "(fewer elements) and the quadrature error (3-5 points per direction; the invariant path is exact).")
     s = study("helix_threads")
     if s:
         table("Helix, 100 load steps (mixed tangent): threads", ["setting", "torsion/π", "wall s", "CPU s"],
@@ -154,6 +175,64 @@ if dref:
           lines, "Reference: **converged run**, dt = 5e-4 s.")
     plots.append(("wp_deploy.png", "deploy: error vs work", "wall time [s]", "|tip_z - reference| [m]",
                   [("dt", pts)]))
+
+    s = study("deploy_newton")
+    if s:
+        table("Deploy, dt = 4e-3: full vs modified Newton", ["setting", "|Δ tip_z| [m]", "wall s", "CPU s",
+              "Newton it./step"],
+              [[r["label"], g(abs(final(r, "tip_z") - final(dref, "tip_z"))), g(r["t"]), g(r["cpu"]),
+                g(r["iters"] / r["steps"], 3)] for r in s], "Same reference (dt = 5e-4, full Newton).")
+s = study("deploy_render")
+if s:
+    table("Deploy, t = 0 … 2 s: frames", ["setting", "wall s", "CPU s", "steps"],
+          [[r["label"], g(r["t"]), g(r["cpu"]), r["steps"]] for r in s],
+          "`none`: no frame asked, so no surface sampling, rendering or PNG work at all; `render25fps`: "
+          "`--render --fps 25 --size 640x360` (OSMesa llvmpipe; its threads add CPU time).")
+dm = study("deploy_mesh")
+mref = next((r for r in dm if r["label"] == "ref"), None)
+if mref:
+    lines, pts = [], []
+    for r in dm:
+        if r is mref:
+            continue
+        e = abs(final(r, "tip_z") - final(mref, "tip_z"))
+        lines.append([r["label"], g(final(r, "tip_z"), 6), g(e), len(r["summary"]["events"]), g(r["t"]), g(r["cpu"])])
+        pts.append((r["t"], max(e, 1e-14)))
+    table("Deploy, t = 0 … 6 s: mesh (nominal element length, L_max)", ["setting", "tip_z [m]", "|Δ tip_z| [m]",
+          "remesh events", "wall s", "CPU s"], lines,
+          f"Reference: **converged run**, 12 elements of nominal 0.15 m (L_max 0.225, L_min 0.075), dt = 1e-3 s "
+          f"(tip_z = {final(mref, 'tip_z'):.6g} m). The grid runs at dt = 2e-3 s; nominal = element length a split "
+          "leaves behind, elements = L_start / nominal, L_max = 1.5 nominal, L_min = nominal / 2, except the "
+          "last row (L_max alone).")
+    plots.append(("wp_deploy_mesh.png", "deploy: mesh error vs work", "wall time [s]", "|tip_z - reference| [m]",
+                  [("nominal length", pts)]))
+
+sp = study("spinup")
+sref = next((r for r in sp if r["label"] == "ref"), None)
+if sref:
+    lines, series = [], {}
+    for r in sp:
+        if r is sref:
+            continue
+        ne, dt = r["label"][1:].split("_dt")
+        e = abs(result(r, "tip_chordwise_min") - result(sref, "tip_chordwise_min"))
+        ef = abs(final(r, "tip_chordwise") - final(sref, "tip_chordwise"))
+        lines.append([ne, dt, g(result(r, "tip_chordwise_min"), 6), g(e), g(ef), g(r["t"]),
+                      g(1e3 * r["cpu"] / r["steps"]), g(r["iters"] / r["steps"], 3)])
+        series.setdefault(f"{ne} elements", []).append((r["t"], max(e, 1e-14)))
+    table("Spin-up (Kane, Ryan & Banerjee 1987; Simbody bridge): tip chordwise deflection",
+          ["elements", "dt [s]", "min chordwise [m]", "|Δ min|", "|Δ at t = 20 s|", "wall s", "CPU ms/step",
+           "Newton it./step"], lines,
+          f"Reference: **converged run**, 20 elements, dt = 2.5e-3 s (minimum {result(sref, 'tip_chordwise_min'):.6g} m, "
+          f"at t = 20 s {final(sref, 'tip_chordwise'):.6g} m).")
+    plots.append(("wp_spinup.png", "spinup: error vs work", "wall time [s]", "|min chordwise - reference| [m]",
+                  list(series.items())))
+    s = study("spinup_newton")
+    if s:
+        table("Spin-up, 10 elements, dt = 0.01: full vs modified Newton", ["setting", "|Δ min| [m]", "wall s",
+              "CPU s", "Newton it./step"],
+              [[r["label"], g(abs(result(r, "tip_chordwise_min") - result(sref, "tip_chordwise_min"))), g(r["t"]),
+                g(r["cpu"]), g(r["iters"] / r["steps"], 3)] for r in s], "Same reference.")
 
 # 5. scaling
 sc = study("scaling")
