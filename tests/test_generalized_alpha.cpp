@@ -802,3 +802,66 @@ TEST(GeneralizedAlphaSteps, RestoredTangentRepeatsTheRunThatKeptIt) {
   EXPECT_THROW(gb.RestoreTangent(bad), ale::InvalidArgument);
   EXPECT_EQ(gb.kept_tangent().uses, -1);
 }
+
+namespace {
+
+// Hardening Duffing oscillator m q̈ + k q + κ q³ = 0: its iteration matrix cM m + cK (k + 3κ q²)
+// changes by a factor of 4 over a swing of amplitude 1 (κ = k), so a factorisation kept from
+// an earlier step is a poor one.
+class Duffing : public ale::DaeSystem {
+ public:
+  int num_unknowns() const override { return 1; }
+  int num_multipliers() const override { return 0; }
+  void Evaluate(double, const VectorXd& q, const VectorXd&, const VectorXd& a, const VectorXd&, double cM, double,
+                double cK, VectorXd* r, VectorXd* phi, ale::SparseMatrix* A, double* scale) override {
+    const double x = q[0];
+    r->resize(1);
+    (*r)[0] = a[0] + 400 * x + 400 * x * x * x;
+    phi->resize(0);
+    if (A) {
+      A->resize(1, 1);
+      A->insert(0, 0) = cM + cK * (400 + 1200 * x * x);
+      A->makeCompressed();
+    }
+    if (scale) *scale = std::abs(a[0]) + 400 * std::abs(x) + 400 * std::abs(x * x * x);
+  }
+  int pattern_version() const override { return 1; }
+  void GetState(VectorXd* q, VectorXd* v, VectorXd* a) const override {
+    *q = q_;
+    *v = v_;
+    *a = a_;
+  }
+  void SetState(double, const VectorXd& q, const VectorXd& v, const VectorXd& a) override {
+    q_ = q, v_ = v, a_ = a;
+  }
+  void SetLoadFactor(double) override {}
+  double x() const { return q_[0]; }
+
+ private:
+  VectorXd q_ = VectorXd::Constant(1, 1.0), v_ = VectorXd::Zero(1), a_ = VectorXd::Zero(1);
+};
+
+}  // namespace
+
+TEST(GeneralizedAlphaSteps, ModifiedNewtonOnANonlinearSystemKeepsFullNewtonsAccuracy) {
+  // 2 s (about 8 periods) at h = 2 ms: modified Newton with the factorisation kept across steps
+  // (reuse_tangent = 5) must stay within the Newton tolerance of full Newton, not within the
+  // much larger error of a half-converged iteration; it must also factorise less.
+  GeneralizedAlphaOptions full, modified;
+  full.rho_inf = modified.rho_inf = 1.0;
+  modified.newton.reuse_tangent = 5;
+  Duffing a, b;
+  GeneralizedAlpha ga(a, full), gb(b, modified);
+  ga.Initialize(0.0);
+  gb.Initialize(0.0);
+  double worst = 0.0;
+  for (int k = 1; k <= 1000; ++k) {
+    ASSERT_TRUE(ga.Step(2e-3 * k - ga.time()).ok);
+    ASSERT_TRUE(gb.Step(2e-3 * k - gb.time()).ok);
+    worst = std::max(worst, std::abs(a.x() - b.x()));
+  }
+  std::printf("Duffing, 1000 steps: max |q_modified - q_full| = %.2e; factorisations %ld (full) vs %ld\n", worst,
+              ga.factorizations(), gb.factorizations());
+  EXPECT_LT(worst, 1e-7);  // increment_tol 1e-9 (1 + |q|), amplified over 8 periods
+  EXPECT_LT(gb.factorizations(), ga.factorizations() / 2);
+}

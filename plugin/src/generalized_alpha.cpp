@@ -173,7 +173,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
   IterationCoefficients(P, h, &beta_p, &gamma_p);
   const double cM = 1.0, cC = gamma_p / beta_p, cK = 1.0 / beta_p;
   Eigen::VectorXd r, phi;
-  double scale = 0.0, inc = 1.0;
+  double scale = 0.0, inc = 1.0, prev_inc = 0.0;
   // A factorisation kept from an earlier step of the same size serves on (modified Newton);
   // otherwise since_factor = reuse_tangent forces one first. (Step(h) takes t_end − t as the
   // last sub-step, which differs from h by round-off: "the same size" allows for that.)
@@ -186,6 +186,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     ~KeepUses() { *out = *since; }
   } keep_uses{&since_factor, &kept_.uses};
   double last_res = 1e300;
+  bool fresh = true;  // the last increment was solved with a matrix formed at its own iterate
   for (int it = 0; it <= opt_.newton.max_iterations; ++it) {
     const bool refactor = since_factor >= opt_.newton.reuse_tangent;
     // The iteration matrix is assembled at the first iterate, and at later ones only once the
@@ -206,7 +207,16 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     }
     chk.jacobi_residual = JacobiScaledResidual(diag_, r, cK) / (1.0 + q.lpNorm<Eigen::Infinity>());
     chk.constraint = m ? phi.lpNorm<Eigen::Infinity>() : 0.0;
-    chk.increment = inc;
+    // Modified Newton converges linearly, at the rate θ = |Δ_k| / |Δ_{k−1}| of two increments
+    // with the same matrix: the error left after Δ_k is about θ/(1 − θ) |Δ_k| (Hairer & Wanner,
+    // simplified Newton), so the increment test takes that, and an increment of a stale matrix
+    // counts only once θ is measured in this step (θ ≥ 1: not converging). Accepting the first
+    // increment of a matrix carried over from an earlier step let a soft mode drift away on a
+    // spinning beam (spinup: 0.09 m after 7 s) while the residual looked converged.
+    const bool measured = !fresh && it >= 2 && prev_inc > 0.0;
+    const double theta = measured ? inc / prev_inc : 1.0;
+    chk.increment = fresh ? inc : theta < 1.0 ? inc * std::max(1.0, theta / (1.0 - theta)) : 1e300;
+    chk.fresh_matrix = fresh;
     const double res = chk.force_residual;
     if (chk.Converged(opt_.newton, it)) {
       if (opt_.error_control.enabled) {
@@ -238,8 +248,9 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
       sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, &A_, &scale);
       diag_ = Diagonal(A_, n);
     }
-    if (!refactor && res > 0.5 * last_res && it > 0) {
-      // modified Newton stalls: refactorise now
+    if (!refactor && it > 0 && (res > 0.5 * last_res || (measured && theta >= 0.5))) {
+      // modified Newton stalls (the residual does not halve, or the increments shrink by less
+      // than half): refactorise now
       sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, &A_, &scale);
       since_factor = opt_.newton.reuse_tangent;
     }
@@ -252,6 +263,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
       }
       since_factor = 0;
     }
+    fresh = since_factor == 0;
     ++since_factor;
     Eigen::VectorXd b(n + m);
     b.head(n) = -cK * r;
@@ -271,6 +283,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     qdd += beta_p * dq;
     a += (1.0 - P.alpha_f) / (1.0 - P.alpha_m) * beta_p * dq;
     lam += beta_p * dx.tail(m);
+    prev_inc = fresh ? 0.0 : inc;  // θ is measured between increments of one stale matrix
     inc = dq.lpNorm<Eigen::Infinity>() / (1.0 + q.lpNorm<Eigen::Infinity>());
   }
   std::ostringstream os;

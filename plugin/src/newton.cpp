@@ -48,7 +48,7 @@ bool NewtonCheck::Converged(const NewtonOptions& o, int it) const {
   const bool res_ok = force_residual <= o.residual_tol || jacobi_residual <= o.residual_tol;
   if (force_residual <= 1e-3 * o.residual_tol) return true;
   if (it == 0) return false;
-  return (res_ok && increment <= o.increment_tol) || increment <= 1e-6 * o.increment_tol;
+  return (res_ok && increment <= o.increment_tol) || (fresh_matrix && increment <= 1e-6 * o.increment_tol);
 }
 
 Eigen::VectorXd Diagonal(const SparseMatrix& A, int n) {

@@ -69,6 +69,7 @@ int NewtonIterations(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, S
     chk.jacobi_residual = JacobiScaledResidual(tan.diag, r, 1.0) / (1.0 + qt.lpNorm<Eigen::Infinity>());
     chk.constraint = m ? phi.lpNorm<Eigen::Infinity>() : 0.0;
     chk.increment = inc;
+    chk.fresh_matrix = tan.uses <= 1;
     if (std::getenv("ALE_DEBUG_NEWTON"))
       std::fprintf(stderr, "  newton %d res %.3e jac %.3e con %.3e inc %.3e scale %.3e\n", it, chk.force_residual,
                    chk.jacobi_residual, chk.constraint, inc, scale);

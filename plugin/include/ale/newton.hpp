@@ -61,6 +61,10 @@ struct NewtonCheck {
   double jacobi_residual = 0.0;  ///< max |cK r_i / A_ii| / (1 + ‖q‖∞)
   double constraint = 0.0;       ///< ‖Φ‖∞
   double increment = 1.0;        ///< ‖Δq‖∞ / (1 + ‖q‖∞) of the last increment
+  /// The last increment was solved with a matrix formed at the iterate it started from. A
+  /// stale matrix (modified Newton) can give tiny increments far from the solution, so the
+  /// round-off-stagnation exit is taken only after a fresh one.
+  bool fresh_matrix = true;
   bool Converged(const NewtonOptions& o, int iteration) const;
 };
 
