@@ -240,17 +240,6 @@ void ModifiedNewton() {
   }
 }
 
-double MedianWallMs(int reps, const std::function<void()>& f) {
-  std::vector<double> t;
-  for (int i = 0; i < reps; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
 void Threads(int reps) {
   std::printf("\n### 5. Two threads on a 100-element body (wall time: both threads count)\n\n");
   ale::Model m;
@@ -273,16 +262,32 @@ void Threads(int reps) {
               "elimination.\n\n",
               static_cast<long>(A.rows()));
   std::printf("| stage | 1 thread | 2 threads | speed-up |\n|---|---:|---:|---:|\n");
+  // 1 and 2 threads alternate call by call, so that both see the same state of this shared
+  // machine (the second vCPU is not always free); medians of the wall times.
+  ale::LinearSolver ls1(ale::LinearSolverKind::kBlockLU), ls2(ale::LinearSolverKind::kBlockLU);
+  ls2.set_threads(2);
+  ls1.Factorize(A, 1);
+  ls2.Factorize(A, 1);
+  std::vector<double> w[2][3];
+  const auto wall = [](const std::function<void()>& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  SparseMatrix A2;
+  for (int rep = 0; rep < 3 * reps; ++rep)
+    for (int th : {1, 2}) {
+      m.SetThreads(th);
+      w[th - 1][0].push_back(wall([&] { m.Evaluate(0, q, v, a, Eigen::VectorXd(), 0, 0, 1, &r, &phi, nullptr, &s); }));
+      w[th - 1][1].push_back(wall([&] { m.Evaluate(0, q, v, a, Eigen::VectorXd(), 0, 0, 1, &r, &phi, &A2, &s); }));
+      w[th - 1][2].push_back(wall([&] { (th == 1 ? ls1 : ls2).Factorize(A, 1); }));
+    }
   double t[2][3];
-  for (int th : {1, 2}) {
-    m.SetThreads(th);
-    t[th - 1][0] = MedianWallMs(reps, [&] { m.Evaluate(0, q, v, a, Eigen::VectorXd(), 0, 0, 1, &r, &phi, nullptr, &s); });
-    t[th - 1][1] = MedianWallMs(reps, [&] { m.Evaluate(0, q, v, a, Eigen::VectorXd(), 0, 0, 1, &r, &phi, &A, &s); });
-    ale::LinearSolver ls(ale::LinearSolverKind::kBlockLU);
-    ls.set_threads(th);
-    ls.Factorize(A, 1);
-    t[th - 1][2] = MedianWallMs(reps, [&] { ls.Factorize(A, 1); });
-  }
+  for (int th = 0; th < 2; ++th)
+    for (int k = 0; k < 3; ++k) {
+      std::sort(w[th][k].begin(), w[th][k].end());
+      t[th][k] = w[th][k][w[th][k].size() / 2];
+    }
   const char* names[3] = {"residual", "residual + tangent (assembled)", "blocklu numeric factorisation"};
   for (int k = 0; k < 3; ++k)
     std::printf("| %s | %.3f ms | %.3f ms | %.2fx |\n", names[k], t[0][k], t[1][k], t[0][k] / t[1][k]);

@@ -98,9 +98,9 @@ for dt in 8e-3 4e-3 2e-3 1e-3; do run deploy deploy "dt${dt}" --set t_end=2 --se
 for r in 1 5; do run deploy_newton deploy "reuse${r}" --set t_end=2 --set dt=4e-3 --set reuse_tangent=$r; done
 #    mesh: nominal element length (elements = L_start / nominal, L_max = 1.5 nominal, L_min =
 #    nominal / 2) and L_max alone, t = 0 ... 6 s (one or more splits), against a 12-element run
-#    (nominal 0.15 m) at dt = 1e-3; the grid runs at dt = 2e-3.
+#    (nominal 0.15 m) at dt = 1e-3; the grid runs at dt = 2e-3 (its 12-element row: the dt part).
 run deploy_mesh deploy ref --set t_end=6 --set dt=1e-3 --set elements=12 --set nominal=0.15 --set L_max=0.225 --set L_min=0.075
-for cfg in "2 0.9 1.35 0.45" "3 0.6 0.9 0.3" "4 0.45 0.675 0.225" "6 0.3 0.45 0.15"; do
+for cfg in "2 0.9 1.35 0.45" "3 0.6 0.9 0.3" "4 0.45 0.675 0.225" "6 0.3 0.45 0.15" "12 0.15 0.225 0.075"; do
   read -r ne nom lmax lmin <<< "$cfg"
   run deploy_mesh deploy "nominal${nom}_Lmax${lmax}" --set t_end=6 --set dt=2e-3 --set elements=$ne --set nominal=$nom --set L_max=$lmax --set L_min=$lmin
 done

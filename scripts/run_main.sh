@@ -15,7 +15,7 @@ bash "$ROOT/scripts/build.sh"
 BIN="${BUILD_DIR:-build}/bin/ale_scene"
 OUT="${RESULTS_DIR:-results}"
 mkdir -p "$OUT"
-echo "== helix (seed 4.1): 100 elements, 1000 load steps (a few minutes)"
+echo "== helix (seed 4.1): 100 elements, 1000 load steps (about a minute)"
 "$BIN" run helix --out "$OUT/helix"
 for n in 1 2 4 8; do
   echo "== pendulum (seed 4.2): $n element(s)"
