@@ -180,6 +180,14 @@ if h:
                 g(abs(result(r, "final_torsion_over_pi") - 0.2556)), g(r["t"]), g(r["cpu"]), r["iters"]] for r in s],
               "Same reference (100 elements, invariant path, 1000 steps): the differences are the discretisation "
               "(fewer elements) and the quadrature error (3-5 points per direction; the invariant path is exact).")
+        ref100 = next((r for r in h if r["label"] == "mixed_steps100"), None)
+        el = [r for r in s if r["label"].endswith("_invariant")] + ([ref100] if ref100 else [])
+        qu = [r for r in s if "_quad" in r["label"]] + ([ref100] if ref100 else [])
+        err = lambda r: max(abs(result(r, "final_torsion_over_pi") - tb), 1e-13)
+        plots.append(("wp_helix_grid.png", "helix, mixed tangent, 100 load steps: error vs work", "wall time [s]",
+                      "|torsion/pi - reference|", [("elements 25, 50, 100 (invariant)", [(r["t"], err(r)) for r in el]),
+                                                   ("100 elements, quadrature 3, 4, 5, invariant",
+                                                    [(r["t"], err(r)) for r in qu])]))
     s = study("helix_threads")
     if s:
         table("Helix, 100 load steps (mixed tangent): threads", ["setting", "torsion/π", "wall s", "CPU s"],
@@ -316,7 +324,7 @@ for fname, title, xl, yl, series in plots:
         continue
     script = [f"set terminal pngcairo size 900,600", f"set output '{os.path.join(out, fname)}'",
               f"set title '{title}'", f"set xlabel '{xl}'", f"set ylabel '{yl}'", "set logscale xy", "set grid",
-              "set key outside right", "set format y '%.0e'"]
+              "set key below", "set format y '%.0e'"]
     script.append("plot " + ", ".join(f"'-' using 1:2 with linespoints title '{lab}'" for lab, _ in series))
     for _, pts in series:
         script.extend(f"{x} {y}" for x, y in pts)
