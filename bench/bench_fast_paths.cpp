@@ -149,18 +149,23 @@ void ElementPaths(int reps) {
               a.tip_x, a.tip_z, b.tip_x, b.tip_z);
 }
 
-// A clamped beam of `elements` elements (helix-like proportions), its static tangent.
-SparseMatrix BeamTangent(int elements) {
-  ale::Model m;
+// A beam of `elements` elements clamped at its root (the helix's proportions: 10 m × 1 cm × 1 cm).
+std::unique_ptr<ale::Model> ClampedBeam(int elements) {
+  auto m = std::make_unique<ale::Model>();
   ale::BoxMeshSpec ms;
   ms.length = 10;
   ms.width = ms.height = 0.01;
   ms.elements = elements;
   ale::BodyOptions bo;
   bo.material = {1.2e11, 0.0, 7850};
-  m.AddBody(ms, bo);
-  m.ClampLayer(0, 0);
-  m.Finalize();
+  m->AddBody(ms, bo);
+  m->ClampLayer(0, 0);
+  m->Finalize();
+  return m;
+}
+
+// Its static tangent at the reference state.
+SparseMatrix BeamTangent(ale::Model& m) {
   Eigen::VectorXd q, v, a, r, phi;
   m.GetState(&q, &v, &a);
   SparseMatrix A;
@@ -189,7 +194,7 @@ void SymbolicReuse(int reps) {
     mats.push_back({"pendulum 8 el. (n = " + std::to_string(A.rows()) + ")", A});
   }
   for (int ne : {100, 1000}) {
-    SparseMatrix A = BeamTangent(ne);
+    SparseMatrix A = BeamTangent(*ClampedBeam(ne));
     mats.push_back({"clamped beam " + std::to_string(ne) + " el. (n = " + std::to_string(A.rows()) + ")", A});
   }
   for (const auto& mat : mats) {
@@ -242,21 +247,12 @@ void ModifiedNewton() {
 
 void Threads(int reps) {
   std::printf("\n### 5. Two threads on a 100-element body (wall time: both threads count)\n\n");
-  ale::Model m;
-  ale::BoxMeshSpec ms;
-  ms.length = 10;
-  ms.width = ms.height = 0.01;
-  ms.elements = 100;
-  ale::BodyOptions bo;
-  bo.material = {1.2e11, 0.0, 7850};
-  m.AddBody(ms, bo);
-  m.ClampLayer(0, 0);
-  m.Finalize();
+  auto beam = ClampedBeam(100);
+  ale::Model& m = *beam;
   Eigen::VectorXd q, v, a, r, phi;
   m.GetState(&q, &v, &a);
-  SparseMatrix A;
   double s;
-  m.Evaluate(0, q, v, a, Eigen::VectorXd(), 0, 0, 1, &r, &phi, &A, &s);
+  SparseMatrix A = BeamTangent(m);
   std::printf("Clamped beam of 100 elements (n = %ld), static tangent at the reference state. Element loop: colour "
               "groups of elements without a common coordinate (OpenMP). blocklu: the two halves of the twisted block "
               "elimination.\n\n",
