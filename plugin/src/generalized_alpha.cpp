@@ -210,9 +210,10 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     // Modified Newton converges linearly, at the rate θ = |Δ_k| / |Δ_{k−1}| of two increments
     // with the same matrix: the error left after Δ_k is about θ/(1 − θ) |Δ_k| (Hairer & Wanner,
     // simplified Newton), so the increment test takes that, and an increment of a stale matrix
-    // counts only once θ is measured in this step (θ ≥ 1: not converging). Accepting the first
-    // increment of a matrix carried over from an earlier step let a soft mode drift away on a
-    // spinning beam (spinup: 0.09 m after 7 s) while the residual looked converged.
+    // counts only once θ is measured in this step (θ ≥ 1: not converging). (This guards the
+    // test against a stale matrix's small increments; it does not make modified Newton match
+    // full Newton on `spinup`, whose spin-up amplifies tolerance-level differences ~1e6 between
+    // t = 6 and 7.5 s: docs/benchmarks.md.)
     const bool measured = !fresh && it >= 2 && prev_inc > 0.0;
     const double theta = measured ? inc / prev_inc : 1.0;
     chk.increment = fresh ? inc : theta < 1.0 ? inc * std::max(1.0, theta / (1.0 - theta)) : 1e300;
