@@ -273,10 +273,60 @@ TEST(AleMassMatrix, IsSymmetricAndMatchesIndependentQuadrature) {
   Print("mass vs independent quadrature, h rows", dh);
   EXPECT_LT(d, 1e-12);
   EXPECT_LT(dh, 1e-12);
-  // positive semi-definite at least (N has full column rank generically -> positive definite)
-  const Eigen::MatrixXd Md = *M;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Md);
-  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+}
+
+// The 98 x 98 mass matrix is positive SEMI-definite of rank 96, at every state. Its two null
+// vectors are mesh motions: move the material coordinate h_j of one face and give that face's
+// nodal vectors the rate ḣ_j ∂/∂h (r, r_x, r_y, r_h) that keeps every material point where it is
+// (the element space is invariant under the affine reparametrisation of ζ, so the shifted field
+// is represented exactly). Then ṙ = N v = 0 everywhere and vᵀMv = ∫ρ|ṙ|² = 0: sliding nodes
+// through unchanged material has no kinetic energy; the h's need constraints (exit guides) or
+// prescribed laws, as in a mesh. A tolerance relative to the largest eigenvalue, not a sign test:
+// the zero eigenvalues come out as ±1e-16 λ_max, their sign depends on the instruction set
+// (measured: -9.2e-16 with AVX2, positive with AVX-512).
+TEST(AleMassMatrix, IsSemidefiniteWithTheTwoMeshMotionsAsNullSpace) {
+  const auto el = MakeElement();
+  for (unsigned seed : {4u, 9u}) {
+    const Vec98 q = RandomState(seed);
+    const auto t = el.CalcInertiaTables(C(q));
+    auto M = NewMat98();
+    el.CalcMassMatrix(t, q, M.get());
+    const Eigen::MatrixXd Md = *M;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Md);
+    const Eigen::VectorXd ev = es.eigenvalues();  // ascending
+    const double top = ev(97);
+    Print("mass eigenvalues / max: two smallest", std::max(std::abs(ev(0)), std::abs(ev(1))) / top);
+    Print("mass eigenvalues / max: third smallest", ev(2) / top);
+    EXPECT_LT(std::abs(ev(0)), 1e-13 * top);
+    EXPECT_LT(std::abs(ev(1)), 1e-13 * top);
+    EXPECT_GT(ev(2), 1e-8 * top) << "rank below 96";  // measured 1.9e-7
+    // the nodal block alone (fixed h) is positive definite
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> en(Eigen::MatrixXd(M->topLeftCorner<96, 96>()));
+    EXPECT_GT(en.eigenvalues()(0), 1e-8 * top);
+
+    // the mesh-motion vectors built from the field, and M v = 0 for them
+    const Mat3x32 e = ale::NodalVectors(q);
+    const double h[2] = {q(ale::kH1), q(ale::kH2)};
+    for (int j = 0; j < 2; ++j) {
+      Vec98 v = Vec98::Zero();
+      v(j == 0 ? ale::kH1 : ale::kH2) = 1.0;
+      const double dh = 1e-5 * C(q);
+      for (int node = 0; node < 8; ++node) {
+        const auto nu = ale::NodeParametric(node);
+        if ((nu[2] < 0) != (j == 0)) continue;  // nodes of face j only
+        const double x = 0.5 * (1 + nu[0]) * kA, y = 0.5 * (1 + nu[1]) * kB;
+        const auto sp = ale::EvaluateShape(kA, kB, h[0], h[1], x, y, h[j] + dh);
+        const auto sm = ale::EvaluateShape(kA, kB, h[0], h[1], x, y, h[j] - dh);
+        // ∂/∂h of r (S), r_x, r_y, r_h (D columns) at the node: central difference of cubics
+        const Vec3 dr = e * (sp.S - sm.S) / (2 * dh);
+        v.segment<3>(12 * node) = dr;
+        for (int k = 0; k < 3; ++k) v.segment<3>(12 * node + 3 * (k + 1)) = e * (sp.D.col(k) - sm.D.col(k)) / (2 * dh);
+      }
+      const double r = (*M * v).norm() / (top * v.norm());
+      Print("|M v| / (lambda_max |v|), mesh motion of face", r);
+      EXPECT_LT(r, 1e-10) << "face " << j;  // measured 6e-13 to 3e-12 (central-difference error)
+    }
+  }
 }
 
 TEST(AleMassMatrix, NodalBlockIsCompactMassKroneckerIdentity) {
