@@ -19,7 +19,6 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
-option(ALE_NATIVE      "Compile the plugin library with -march=native" ON)
 option(ALE_BUILD_TESTS "Build the GoogleTest suite"                    ON)
 option(ALE_BUILD_BENCH "Build the Google Benchmark executables"        ON)
 option(ALE_BUILD_FUZZ  "Build the libFuzzer targets (clang) and their ctest label 'fuzz'" OFF)
@@ -28,6 +27,7 @@ set(ALE_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "Shared peer directory (reference data lives in <dir>/reference)")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(AleArch)   # ALE_ARCH: the target instruction set (default native), see cmake/AleArch.cmake
 
 # ---------------------------------------------------------------------------
 # NDEBUG policy.
@@ -72,7 +72,7 @@ if(ALE_BUILD_BENCH)
   find_package(benchmark REQUIRED)          # -> benchmark::benchmark
 endif()
 
-message(STATUS "ale_ancf: build type=${CMAKE_BUILD_TYPE} native=${ALE_NATIVE} "
+message(STATUS "ale_ancf: build type=${CMAKE_BUILD_TYPE} arch=${ALE_ARCH} "
                "tests=${ALE_BUILD_TESTS} bench=${ALE_BUILD_BENCH}")
 message(STATUS "ale_ancf: Eigen ${Eigen3_VERSION}, Simbody ${Simbody_VERSION}, "
                "OSMesa ${OSMESA_VERSION}, PNG ${PNG_VERSION_STRING}")
@@ -124,5 +124,5 @@ configure_package_config_file(cmake/ale_ancfConfig.cmake.in ${CMAKE_BINARY_DIR}/
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/ale_ancfConfigVersion.cmake
                                  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/ale_ancfConfig.cmake ${CMAKE_BINARY_DIR}/ale_ancfConfigVersion.cmake
-              cmake/AleSuiteSparse.cmake
+              cmake/AleSuiteSparse.cmake cmake/AleAncfCheckIsa.cmake
         DESTINATION ${ALE_CMAKE_DIR})

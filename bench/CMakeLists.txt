@@ -11,17 +11,10 @@ foreach(_src IN LISTS ALE_BENCH_SOURCES)
   ale_warnings(${_name})
 endforeach()
 
-# The FMA-peak microbenchmark needs the native instruction set (AVX-512 intrinsics). The element
-# benchmark gets it too, so that its replica of the tangent stages is compiled like ale_plugin
-# (built for SSE2 only, the replicated rank update runs 2.5x slower than the plugin's own).
-if(ALE_NATIVE AND ALE_HAVE_MARCH_NATIVE)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/bench_peak.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bench_element.cpp
-                              PROPERTIES COMPILE_OPTIONS "-march=native")
-  # bench_linear_solvers instantiates Eigen's SparseLU and dense LU itself: built for SSE2 its
-  # copies would replace ale_plugin's (same symbols) and time a slower build of the solvers.
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/bench_linear_solvers.cpp
-                              PROPERTIES COMPILE_OPTIONS "-march=native")
-endif()
+# Every bench program is compiled for the build's ISA (ALE_ARCH) through ale_plugin's PUBLIC
+# flags: bench_peak measures that ISA's FMA peak (its AVX-512 part reports "built without
+# AVX-512F" in an AVX2 build), and bench_element's replica of the tangent stages is compiled like
+# the plugin.
 
 # bench_render runs the deploy scene in-process and renders its state (render + PNG frames/s).
 # ale_scenes is defined later (scenes/ is added after bench/); the name resolves at generate time.

@@ -34,41 +34,26 @@ if(OpenMP_CXX_FOUND)
   target_link_options(ale_plugin PUBLIC ${OpenMP_CXX_FLAGS})
 endif()
 
-if(ALE_NATIVE)
-  include(CheckCXXCompilerFlag)
-  check_cxx_compiler_flag(-march=native ALE_HAVE_MARCH_NATIVE)
-  if(ALE_HAVE_MARCH_NATIVE)
-    # PUBLIC: every consumer is compiled for the same instruction set. Eigen's kernels are
-    # templates instantiated in every translation unit that uses them; with -march=native in
-    # some and not in others the linker keeps one weak copy of e.g. triangular_solve_matrix
-    # (AVX-512 packing, 24-row panels) while an inlined caller compiled for SSE sized its
-    # blocking buffers: measured as a stack-buffer overflow inside SparseLU (ASan) and a
-    # segfault of `spinup`. One ISA for the whole build removes the mix.
-    target_compile_options(ale_plugin PUBLIC -march=native)
-
-    # Eigen ABI guard (kept for consumers that still mix flags).  Historically -march=native was applied to this library only, but
-    # Eigen's static and heap alignment depend on the SIMD level (AVX-512: 64,
-    # AVX: 32, SSE: 16 bytes).  Mixing them changes the layout of fixed-size
-    # Eigen members and makes a VectorXd allocated here (hand-made aligned
-    # malloc) be released with plain free() in a non-native TU -> heap
-    # corruption.  Pin both alignments to the native value for every consumer.
-    include(CheckCXXSourceCompiles)
-    set(CMAKE_REQUIRED_FLAGS "-march=native")
-    check_cxx_source_compiles("#ifndef __AVX512F__\n#error no\n#endif\nint main(){return 0;}" ALE_NATIVE_AVX512F)
-    check_cxx_source_compiles("#ifndef __AVX__\n#error no\n#endif\nint main(){return 0;}" ALE_NATIVE_AVX)
-    unset(CMAKE_REQUIRED_FLAGS)
-    if(ALE_NATIVE_AVX512F)
-      set(ALE_EIGEN_ALIGN 64)
-    elseif(ALE_NATIVE_AVX)
-      set(ALE_EIGEN_ALIGN 32)
-    else()
-      set(ALE_EIGEN_ALIGN 16)
-    endif()
-    target_compile_definitions(ale_plugin PUBLIC
-      EIGEN_MAX_ALIGN_BYTES=${ALE_EIGEN_ALIGN}
-      EIGEN_MAX_STATIC_ALIGN_BYTES=${ALE_EIGEN_ALIGN})
-    message(STATUS "ale_plugin: -march=native, Eigen alignment pinned to ${ALE_EIGEN_ALIGN} bytes for all consumers")
-  else()
-    message(WARNING "ALE_NATIVE=ON but the compiler rejects -march=native; ignored")
-  endif()
+# Instruction set (cmake/AleArch.cmake): PUBLIC, so every target and consumer is compiled for the
+# same ISA (Eigen's kernels are templates instantiated in every translation unit that uses them;
+# with -march=native in some and not in others the linker kept one weak copy of e.g.
+# triangular_solve_matrix (AVX-512 packing) while an inlined caller compiled for SSE sized its
+# blocking buffers: a stack-buffer overflow inside SparseLU (ASan) and a segfault of `spinup`).
+# The installed package records the resolved ISA (`native` -> this machine's CPU name).
+if(ALE_ARCH_FLAGS)
+  target_compile_options(ale_plugin PUBLIC $<BUILD_INTERFACE:${ALE_ARCH_FLAGS}>
+                                           $<INSTALL_INTERFACE:${ALE_ARCH_EXPORT_FLAGS}>)
 endif()
+# Eigen's static and heap alignment depend on the SIMD level (AVX-512: 64, AVX: 32, SSE: 16
+# bytes); pinned for every consumer so that fixed-size Eigen members have one layout and memory
+# allocated on one side is released with the matching free on the other.
+target_compile_definitions(ale_plugin PUBLIC
+  EIGEN_MAX_ALIGN_BYTES=${ALE_EIGEN_ALIGN}
+  EIGEN_MAX_STATIC_ALIGN_BYTES=${ALE_EIGEN_ALIGN})
+
+# Load-time CPU check (src/cpu_check.cpp): compiled for the x86-64 baseline (the last -march on
+# the command line wins), and kept in every static link of the library.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/cpu_check.cpp PROPERTIES
+  COMPILE_OPTIONS "-march=x86-64;-mtune=generic"
+  COMPILE_DEFINITIONS "ALE_REQUIRED_CPU_FEATURES=\"${ALE_CPU_FEATURES_CSV}\";ALE_ARCH_NAME=\"${ALE_ARCH}\";ALE_ARCH_LEVEL_NAME=\"${ALE_ARCH_LEVEL}\"")
+target_link_options(ale_plugin INTERFACE "LINKER:--undefined=ale_ancf_cpu_check")

@@ -65,3 +65,15 @@ endforeach()
 add_test(NAME Install.OutOfTreeExample
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(Install.OutOfTreeExample PROPERTIES LABELS install TIMEOUT ${ALE_TEST_TIMEOUT})
+
+# Load-time ISA check: a probe linked with plugin/src/cpu_check.cpp alone, built for the x86-64
+# baseline and told that it needs AVX-512F and VP2INTERSECT (tests/cpu_check_test.sh).
+add_executable(cpu_check_probe cpu_check_probe.cpp ${CMAKE_SOURCE_DIR}/plugin/src/cpu_check.cpp)
+target_include_directories(cpu_check_probe PRIVATE ${CMAKE_SOURCE_DIR}/plugin/include)
+target_compile_options(cpu_check_probe PRIVATE -march=x86-64 -mtune=generic)
+target_compile_definitions(cpu_check_probe PRIVATE
+  ALE_REQUIRED_CPU_FEATURES="avx2,fma,avx512f,avx512vp2intersect"
+  ALE_ARCH_NAME="x86-64-v4-test" ALE_ARCH_LEVEL_NAME="x86-64-v4")
+add_test(NAME CpuCheck.LoadTimeRefusalOfAMissingIsa
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cpu_check_test.sh $<TARGET_FILE:cpu_check_probe>)
+set_tests_properties(CpuCheck.LoadTimeRefusalOfAMissingIsa PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 60)
