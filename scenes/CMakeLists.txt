@@ -7,6 +7,8 @@ file(GLOB ALE_SCENES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 list(FILTER ALE_SCENES_SOURCES EXCLUDE REGEX "/ale_scene_main\\.cpp$")
 
 add_library(ale_scenes STATIC ${ALE_SCENES_SOURCES})
+# Random samples of `ale_scene sweep` must not depend on the processor: no FMA contraction there.
+set_source_files_properties(sweep_study.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_library(ale::scenes ALIAS ale_scenes)
 target_include_directories(ale_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ale_scenes

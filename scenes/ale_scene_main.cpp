@@ -15,6 +15,7 @@
 
 #include "run_output.hpp"
 #include "scene.hpp"
+#include "sweep.hpp"
 
 namespace {
 
@@ -31,6 +32,8 @@ const char kUsage[] =
     "                 [--render] [--fps N] [--size WxH] [--field NAME] [--vtk] [--resolution N]\n"
     "                 [--camera fit|fixed|follow] [--eye X,Y,Z] [--target X,Y,Z] [--view X,Y,Z]\n"
     "       ale_scene resume DIR\n"
+    "       ale_scene sweep [SCENE] [--study FILE] [--grid NAME=V1,V2,...] [--random NAME=DIST] ...\n"
+    "       ale_scene sweep --resume DIR | --collect DIR      (options: ale_scene sweep --help)\n"
     "       ale_scene --help\n"
     "\n"
     "commands:\n"
@@ -41,6 +44,8 @@ const char kUsage[] =
     "            checkpoint_every seconds of simulated time and when a run is interrupted): history.csv\n"
     "            is cut back to the checkpoint and continued, the summary's counters continue; the\n"
     "            results equal those of an uninterrupted run. Time-stepping scenes only (others: status 2)\n"
+    "  sweep     parameter study: one `run` per point of a grid or of random samples, on this machine or as\n"
+    "            a Slurm job array; gathers the points' summaries into DIR/sweep.csv and plots\n"
     "\n"
     "options of run:\n"
     "  --set NAME=VALUE  override a parameter (repeatable; the last one of a name wins)\n"
@@ -402,6 +407,7 @@ int Main(int argc, char** argv) {
   if (cmd == "describe") return CmdDescribe(rest);
   if (cmd == "run") return CmdRun(rest, args);
   if (cmd == "resume") return CmdResume(rest, args);
+  if (cmd == "sweep") return ale::scenes::sweep::SweepMain(rest, args);
   return UsageError("unknown command '" + cmd + "'");
 }
 
