@@ -140,68 +140,82 @@ std::vector<std::string> WritePlots(const SweepInfo& info, const Table& table, s
   }
   const auto col = [&](const std::string& name) {
     const auto it = std::find(table.columns.begin(), table.columns.end(), name);
-    return it == table.columns.end() ? -1 : static_cast<int>(it - table.columns.begin());
+    return it == table.columns.end() ? std::string::npos : static_cast<std::size_t>(it - table.columns.begin());
   };
+  std::set<std::string> random;  // names of the random parameters (the others are grids)
+  if (info.doc.contains("random") && info.doc["random"].is_object())
+    for (auto it = info.doc["random"].begin(); it != info.doc["random"].end(); ++it) random.insert(it.key());
   const std::string plots_dir = info.dir + "/plots";
   fs::create_directories(plots_dir);
-  const bool random = info.doc.contains("random") && !info.doc["random"].empty();
   for (const PlotSpec& ps : info.plots) {
     const std::string x = ps.x.empty() ? info.parameters[0] : ps.x;
-    const int cy = col(ps.y), cx = col(x), cstatus = col("status");
-    if (cy < 0) {
-      notes->push_back("plot '" + ps.y + "': sweep.csv has no such column");
+    const std::size_t cy = col(ps.y), cx = col(x), cstatus = col("status");
+    if (cy == std::string::npos || cx == std::string::npos) {
+      notes->push_back("plot '" + ps.y + "': sweep.csv has no column '" + (cy == std::string::npos ? ps.y : x) + "'");
       continue;
     }
-    // Curves: every other swept parameter (the one named by `curves` first in the legend).
-    std::vector<std::string> others;
-    if (!ps.curves.empty()) others.push_back(ps.curves);
-    for (const auto& p : info.parameters)
-      if (p != x && p != ps.curves) others.push_back(p);
+    // One curve per combination of the other grid parameters (`curves` named first); a random
+    // parameter other than x colours the points instead (the first one, or `curves`).
+    std::vector<std::string> grid_others;
+    std::string colour;
+    if (!ps.curves.empty() && !random.count(ps.curves)) grid_others.push_back(ps.curves);
+    if (!ps.curves.empty() && random.count(ps.curves)) colour = ps.curves;
+    for (const auto& p : info.parameters) {
+      if (p == x || p == ps.curves) continue;
+      if (!random.count(p)) grid_others.push_back(p);
+      else if (colour.empty()) colour = p;
+    }
     std::map<std::string, int> x_rank;  // categorical x: position of first appearance
     bool numeric_x = true;
     for (const auto& r : table.rows) {
       double v;
-      numeric_x = numeric_x && ToNumber(r[static_cast<std::size_t>(cx)], &v);
-      x_rank.emplace(r[static_cast<std::size_t>(cx)], static_cast<int>(x_rank.size()));
+      numeric_x = numeric_x && ToNumber(r[cx], &v);
+      x_rank.emplace(r[cx], static_cast<int>(x_rank.size()));
     }
     std::vector<std::string> keys;
-    std::map<std::string, std::vector<std::pair<double, std::string>>> curves;  // key -> (x, "x label y")
+    std::map<std::string, std::vector<std::pair<double, std::string>>> curves;  // key -> (x, data line)
     for (const auto& r : table.rows) {
-      double y, xv = 0;
-      if (r[static_cast<std::size_t>(cstatus)] != "ok" || !ToNumber(r[static_cast<std::size_t>(cy)], &y)) continue;
-      const std::string& xs = r[static_cast<std::size_t>(cx)];
-      if (numeric_x) ToNumber(xs, &xv);
-      else xv = x_rank[xs];
+      double y, xv = 0, c = 0;
+      if (r[cstatus] != "ok" || !ToNumber(r[cy], &y)) continue;
+      if (numeric_x) ToNumber(r[cx], &xv);
+      else xv = x_rank[r[cx]];
+      if (!colour.empty() && !ToNumber(r[col(colour)], &c)) c = 0;
       std::string key;
-      for (const auto& o : others) key += (key.empty() ? "" : ", ") + o + "=" + r[static_cast<std::size_t>(col(o))];
+      for (const auto& o : grid_others) key += (key.empty() ? "" : ", ") + o + "=" + r[col(o)];
       if (!curves.count(key)) keys.push_back(key);
-      curves[key].push_back({xv, FormatCsvNumber(xv) + " \"" + xs + "\" " + FormatCsvNumber(y)});
+      curves[key].push_back({xv, FormatCsvNumber(xv) + " \"" + r[cx] + "\" " + FormatCsvNumber(y) + " " + FormatCsvNumber(c)});
     }
     if (keys.empty()) {
       notes->push_back("plot '" + ps.y + "': no finished point has a number there");
       continue;
     }
     const std::string stem = FileStem(ps.y + "_vs_" + x);
-    std::string dat;
+    std::string dat = "# x, x as swept, " + ps.y + ", " + (colour.empty() ? std::string("0") : colour) + "\n";
     for (const auto& k : keys) {
       auto& pts = curves[k];
       std::stable_sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      dat += "# " + k + "\n";
+      dat += "# " + (k.empty() ? std::string("all points") : k) + "\n";
       for (const auto& p : pts) dat += p.second + "\n";
       dat += "\n\n";
     }
     std::ofstream(plots_dir + "/" + stem + ".dat") << dat;
+    const bool log_x = random.count(x) && info.doc["random"][x].is_string() &&
+                       info.doc["random"][x].get<std::string>().rfind("loguniform", 0) == 0;
     std::string gp = "set terminal pngcairo size 960,640 noenhanced\n"
                      "set output " + GpQuote(stem + ".png") + "\n"
                      "set title " + GpQuote(info.scene + ": " + ps.y + " against " + x) + "\n"
                      "set xlabel " + GpQuote(x) + "\nset ylabel " + GpQuote(ps.y) + "\n"
-                     "set grid\nset key outside right top\n";
-    if (!numeric_x) gp += "set xtics rotate by -30\nset offsets 0.5, 0.5, 0, 0\n";
+                     "set grid\nset key outside right top\nset xtics rotate by -30\n";
+    if (numeric_x) gp += "set format x '%.4g'\n";
+    else gp += "set offsets 0.5, 0.5, 0, 0\n";
+    if (log_x) gp += "set logscale x\n";
+    if (!colour.empty()) gp += "set palette rgb 33,13,10\nset cblabel " + GpQuote(colour) + "\n";
+    const bool lines = random.empty();  // samples have no order to draw lines along
     gp += "plot ";
     for (std::size_t i = 0; i < keys.size(); ++i) {
       gp += (i ? ", \\\n     " : "") + GpQuote(stem + ".dat") + " index " + std::to_string(i) + " using 1:3" +
-            (numeric_x ? "" : ":xtic(2)") + (random ? " with points pt 7" : " with linespoints pt 7") + " title " +
-            GpQuote(keys[i].empty() ? ps.y : keys[i]);
+            (colour.empty() ? "" : ":4") + (numeric_x ? "" : ":xtic(2)") + (lines ? " with linespoints pt 7" : " with points pt 7") +
+            (colour.empty() ? "" : " lc palette") + (keys[i].empty() ? std::string(" notitle") : " title " + GpQuote(keys[i]));
     }
     gp += "\n";
     std::ofstream(plots_dir + "/" + stem + ".gp") << gp;
