@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev nlohmann-json3-dev
   gnuplot-nox ffmpeg
   libstb-dev python3-vtk9
+  slurm-wlm munge   # a one-node Slurm cluster for the tests of `ale_scene sweep --executor slurm`
 )
 
 missing=()

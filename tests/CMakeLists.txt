@@ -65,3 +65,6 @@ endforeach()
 add_test(NAME Install.OutOfTreeExample
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(Install.OutOfTreeExample PROPERTIES LABELS install TIMEOUT ${ALE_TEST_TIMEOUT})
+
+# The Slurm executor of `ale_scene sweep` against a real one-node cluster (label "slurm").
+add_subdirectory(slurm)
