@@ -56,8 +56,9 @@ const char kSweepUsage[] =
     "  --set NAME=VALUE       a parameter fixed for every point (repeatable)\n"
     "  --out DIR              the sweep directory (default out/sweep_SCENE); it must not hold a sweep yet\n"
     "  --plot Y[:X[:CURVES]]  plot column Y of sweep.csv (final.COLUMN, results.KEY, steps, ...) against the\n"
-    "                         swept parameter X (default: the first), one curve per value of the other swept\n"
-    "                         parameters (CURVES named first): DIR/plots/Y_vs_X.png (gnuplot)\n"
+    "                         swept parameter X (default: the first), one curve per value of the other grid\n"
+    "                         parameters (CURVES named first; random samples are points coloured by another\n"
+    "                         random parameter): DIR/plots/Y_vs_X.png (gnuplot)\n"
     "  --dry-run              validate, write DIR (and DIR/sweep.sbatch for slurm), run nothing;\n"
     "                         `--resume DIR` runs it later\n"
     "  Every point is checked before anything is written or run: by the parameter checks of `run`, then\n"
@@ -81,7 +82,8 @@ const char kSweepUsage[] =
     "  --collect DIR          gather DIR's points into sweep.csv and the plots (e.g. after --detach)\n"
     "\n"
     "SIGINT/SIGTERM: the running points get one SIGTERM (or the array is cancelled), checkpoint and stop;\n"
-    "the sweep gathers what is done and exits with 130; a second signal stops waiting for them.\n"
+    "the sweep gathers what is done and exits with 130; a second signal kills the local points (SIGKILL,\n"
+    "no checkpoint) or stops waiting for the cancelled array.\n"
     "exit status: 0 every point ok (--detach: submitted; --dry-run: valid), 1 some point failed, was\n"
     "interrupted or has not run, 2 bad study or command line (nothing run), 130 the sweep was interrupted\n";
 
