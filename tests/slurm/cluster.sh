@@ -62,6 +62,10 @@ stop() {
   stop_daemon "$DIR/run/slurmd.pid"
   stop_daemon "$DIR/run/slurmctld.pid"
   stop_daemon "$DIR/run/munged.pid"
+  if [[ -f "$DIR/run/munge_socket_dir" ]]; then
+    rm -rf "$(cat "$DIR/run/munge_socket_dir")"
+    rm -f "$DIR/run/munge_socket_dir"
+  fi
 }
 
 # Two free TCP ports on the loopback interface (asked of the kernel, then released).
@@ -97,6 +101,7 @@ start() {
   if [[ ${#sock} -gt 100 ]]; then
     sock=$(mktemp -d /tmp/ale_munge.XXXXXX)/munge.socket
     chmod 0755 "$(dirname "$sock")"
+    echo "$(dirname "$sock")" >"$DIR/run/munge_socket_dir"  # removed by stop
   fi
   mungekey --create --keyfile="$DIR/munge/munge.key" --force >/dev/null 2>&1 ||
     unavailable "mungekey could not create a key"
