@@ -77,3 +77,6 @@ target_compile_definitions(cpu_check_probe PRIVATE
 add_test(NAME CpuCheck.LoadTimeRefusalOfAMissingIsa
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cpu_check_test.sh $<TARGET_FILE:cpu_check_probe>)
 set_tests_properties(CpuCheck.LoadTimeRefusalOfAMissingIsa PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+# The Slurm executor of `ale_scene sweep` against a real one-node cluster (label "slurm").
+add_subdirectory(slurm)
