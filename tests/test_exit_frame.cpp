@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -129,9 +130,15 @@ TEST(ExitFrame, HeldLayerPrescriptionsMatchCentralDifferences) {
     for (int k = 9; k < 12; ++k) EXPECT_EQ(m->kind(mesh.node_coordinate(n, k)), CoordinateKind::kFree);
   }
   EXPECT_EQ(m->kind(mesh.layer_coordinate(layer)), CoordinateKind::kFixed);
-  // No jump at set-up.
+  // No jump at set-up: at t_setup the prescription is q = p0 + R0 (R0ᵀ (q0 − p0)) (slopes
+  // R0 R0ᵀ g), exact up to round-off: two 3 x 3 products (≤ 3 roundings per component each) and
+  // R0's own departure from orthonormality (a product of two rotations, a few ε), i.e. ~6 ε
+  // relative to the layer's largest entry (the unit slopes). Bound 16 ε |q0|∞; measured 1 ulp
+  // (2.2e-16) with AVX2 and 2.8e-17 with SSE2. (It was 1e-15 = 4.5 ε, below that round-off.) A
+  // wrong frame convention at set-up jumps by the layer's size or rotation, ≥ 1e-3.
   m->ApplyPrescriptions(t_setup);
-  EXPECT_LT((m->q() - q0).cwiseAbs().maxCoeff(), 1e-15);
+  const double setup_jump = (m->q() - q0).cwiseAbs().maxCoeff();
+  EXPECT_LE(setup_jump, 16 * std::numeric_limits<double>::epsilon() * std::max(1.0, q0.lpNorm<Eigen::Infinity>()));
   // The layer follows the frame rigidly: distances between its nodes and slope lengths keep.
   const auto nodes = mesh.LayerNodes(layer);
   const double d01 = (q0.segment<3>(mesh.node_coordinate(nodes[0], 0)) - q0.segment<3>(mesh.node_coordinate(nodes[3], 0))).norm();
@@ -240,6 +247,11 @@ Eigen::VectorXd ResidualAtZeroAcceleration(Model& m, double t) {
 // spurious force: the residual at q̈ = 0 is the fixed hub's (V = 0) to round-off, and both are at
 // the elastic round-off floor (~1e-12 E A, model.cpp). (q̈ itself is not a good measure: the
 // in-face slopes carry a tiny inertia, ρ A L H²/12, and turn that round-off into 0.06 1/s².)
+// The force bound is therefore 10x that documented floor, not the floor itself: the floor is the
+// round-off of the elastic kernels (force noise ∝ E ε), which depends on their vectorisation
+// (measured 2.1e-13 E A with AVX2, 2.5e-13 E A with SSE2; the bound was 1e-12 E A, 4.8x above
+// it). A transport or frame term that is wrong or missing leaves at least ρ A |V| u = 0.24 N
+// (ρ A |V|² = 1.4 N), more than 20x the new bound of 1e-11 E A = 1e-3 N.
 TEST(ExitFrame, TranslatingExitIsGalileanInvariant) {
   const BeamSpec b = SeedSection();
   const double u = 0.1, dt = 0.01, t_end = 1.0, EA = b.mat.E * b.W * b.H;
@@ -287,7 +299,7 @@ TEST(ExitFrame, TranslatingExitIsGalileanInvariant) {
   EXPECT_LT(max_strain, 1e-12);
   EXPECT_LT(max_tip, 1e-10);
   EXPECT_LT(max_verr, 1e-7);
-  EXPECT_LT(max_force, 1e-12 * EA);
+  EXPECT_LT(max_force, 1e-11 * EA);  // 10x the elastic round-off floor (see above)
   EXPECT_LT(r_invariance, 1e-14 * EA);
 }
 
