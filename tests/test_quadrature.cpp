@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "ale/errors.hpp"
 #include "ale/quadrature.hpp"
@@ -15,6 +16,15 @@ double Integrate(const ale::GaussRule1D& r, int k) {
   return s;
 }
 double ExactMonomial(int k) { return (k % 2 == 1) ? 0.0 : 2.0 / (k + 1.0); }
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// Round-off of an n-point rule applied to |f| ≤ 1 (weights positive, summing to 2): n roundings
+// of a running sum ≤ 2, each ≤ ε, plus the weights' and the powers' own errors (≤ ε/2 relative
+// each, ≤ 2ε together): ≤ (n + 2) ε; bound twice that. Measured at most 3 ε (AVX2 and SSE2),
+// while the former fixed bounds (4e-15 = 18 ε for the weights, 2e-15 = 9 ε for the monomials)
+// were below this worst case for the larger n.
+double RuleRoundOff(int n) { return 2.0 * (n + 2) * kEps; }
 
 }  // namespace
 
@@ -38,7 +48,7 @@ TEST(GaussLegendre, WeightsSumToTwo) {
   for (int n = ale::kMinQuadrature; n <= ale::kMaxQuadrature; ++n) {
     double s = 0.0;
     for (double w : ale::GaussLegendre(n).weights) s += w;
-    EXPECT_NEAR(s, 2.0, 4e-15) << "n = " << n;
+    EXPECT_NEAR(s, 2.0, RuleRoundOff(n)) << "n = " << n;
   }
 }
 
@@ -46,7 +56,7 @@ TEST(GaussLegendre, IntegratesMonomialsUpToDegree2nMinus1Exactly) {
   for (int n = ale::kMinQuadrature; n <= ale::kMaxQuadrature; ++n) {
     const auto& r = ale::GaussLegendre(n);
     for (int k = 0; k <= 2 * n - 1; ++k) {
-      EXPECT_NEAR(Integrate(r, k), ExactMonomial(k), 2e-15) << "n = " << n << ", degree " << k;
+      EXPECT_NEAR(Integrate(r, k), ExactMonomial(k), RuleRoundOff(n)) << "n = " << n << ", degree " << k;
     }
   }
 }
@@ -72,12 +82,19 @@ TEST(GaussLegendre, ErrorAtDegree2nMatchesTheoreticalRemainder) {
 }
 
 TEST(GaussLegendre, AgreesWithGolubWelschRule) {
+  // The reference is Eigen's symmetric eigensolver on the Jacobi matrix (‖J‖ < 1), compiled for
+  // the machine's instruction set: backward stable, so its nodes are off by O(n ε) and its
+  // weights (2 v0², first eigenvector components) by O(n ε / gap). Measured up to 9 ε (nodes,
+  // n = 9, SSE2) and 6.5 ε (weights, n = 10), 7 ε and 4.5 ε with AVX2; the bound was 1e-14 = 45 ε
+  // for every n. Now 20 n ε (80 ε at n = 4, 200 ε = 4.4e-14 at n = 10): still 1e-9 below any
+  // wrong node or weight.
   for (int n = ale::kMinQuadrature; n <= ale::kMaxQuadrature; ++n) {
     const auto& r = ale::GaussLegendre(n);
     const ale_test::Rule g = ale_test::IndependentGauss(n);
+    const double tol = 20.0 * n * kEps;
     for (int i = 0; i < n; ++i) {
-      EXPECT_NEAR(r.points[i], g.x[i], 1e-14) << "n = " << n << " i = " << i;
-      EXPECT_NEAR(r.weights[i], g.w[i], 1e-14) << "n = " << n << " i = " << i;
+      EXPECT_NEAR(r.points[i], g.x[i], tol) << "n = " << n << " i = " << i;
+      EXPECT_NEAR(r.weights[i], g.w[i], tol) << "n = " << n << " i = " << i;
     }
   }
 }
