@@ -340,8 +340,13 @@ TEST(GeneralizedAlphaTheory, StateSequenceFollowsAmplificationMatrix) {
         ASSERT_TRUE(run.ok);
         EXPECT_EQ(run.rejections, 0);
         // One Newton iteration per step (linear system); at Ω = 1e4 the predictor is off by
-        // O(Ω²) and the corrected q carries a round-off of ~Ω² ε, so a second one is needed.
-        EXPECT_LE(run.newton_iterations, W < 1 ? N : 2 * N) << "rho " << rho << " Omega " << W;
+        // O(Ω²) and the corrected q carries a round-off of ~Ω² ε ≈ 1e-8 relative, so a second
+        // one is needed — and that round-off is residual_tol itself: the residual of an accepted
+        // iterate was measured up to 0.93 residual_tol (ρ∞ = 0.5), so whether the confirming
+        // iterate passes is decided by round-off, and a third iteration in some steps is no
+        // error (measured per step: 0 to 2, 2 every step for ρ∞ = 1). Bound 3 per step there;
+        // a wrong iteration matrix needs many more (or diverges).
+        EXPECT_LE(run.newton_iterations, W < 1 ? N : 3 * N) << "rho " << rho << " Omega " << W;
         EXPECT_GE(run.newton_iterations, std::min(N, 20L)) << "rho " << rho << " Omega " << W;
         const Matrix4d T = Amplification(rho, W, zeta);
         Vector4d y = run.y[0];
