@@ -302,10 +302,20 @@ TEST(Statics, NewtonConvergesQuadratically) {
     ASSERT_TRUE(r.converged);
     ASSERT_EQ(its.size(), 1u);
     std::printf("linear-range load, one increment: %d Newton iterations\n", its[0]);
+    // 3 is what the convergence test fixes, not a recorded count: the second increment is the
+    // square of the geometric nonlinearity P L²/EI = 2.4e-3 times the deflection (~3e-9 of
+    // 1 + |q|, above increment_tol = 1e-9), the third is at round-off.
     EXPECT_LE(its[0], 3);
   }
   // The residual sequence of a full Newton on a nonlinear load (P L²/EI = 0.1 in one step),
   // with the model's own tangent: order estimate log(r_{k+1}/r_k)/log(r_k/r_{k−1}) ≈ 2.
+  // Measured 1.0e-1, 1.2, 7.4e-3, 1.3e-7, then 4.3e-12 (AVX2; 3.6e-12 with SSE2): the round-off
+  // floor of the elastic forces (quadratic convergence alone would give ~4e-17), which depends on
+  // the instruction set.
+  // So the iteration stops 10x below the solvers' residual_tol = 1e-8 (not at 1e-11, 2.3x above
+  // that floor), and the order is estimated from residuals above it only (the floor's own
+  // "order", 0.94, is not Newton's).
+  const double kConverged = 0.1 * StaticOptions().newton.residual_tol;
   auto m = MakeBeam(8);
   AddTipForce(m.get(), Vec3(0, 0, -0.1 * kE * kI / (kL * kL)));
   m->Finalize();
@@ -320,7 +330,7 @@ TEST(Statics, NewtonConvergesQuadratically) {
     double scale = 0;
     m->Evaluate(0.0, q, zero, zero, mu, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
     res.push_back(r.norm() / scale);
-    if (res.back() < 1e-11) break;
+    if (res.back() < kConverged) break;
     Eigen::SparseLU<ale::SparseMatrix> lu;
     lu.compute(A);
     ASSERT_EQ(lu.info(), Eigen::Success);
@@ -331,14 +341,17 @@ TEST(Statics, NewtonConvergesQuadratically) {
   std::printf("\n");
   double best_order = 0;
   for (size_t k = 2; k < res.size(); ++k) {
-    if (res[k] < 1e-12) break;  // round-off
+    if (res[k] < kConverged) break;  // at or near the round-off floor
     const double p = std::log(res[k] / res[k - 1]) / std::log(res[k - 1] / res[k - 2]);
     std::printf("  order estimate at iteration %zu: %.2f\n", k, p);
     best_order = std::max(best_order, p);
   }
   EXPECT_GT(best_order, 1.7);
-  EXPECT_LT(res.back(), 1e-10);
-  EXPECT_LE(res.size(), 8u);
+  EXPECT_LT(res.back(), kConverged);
+  // (This was EXPECT_LE(res.size(), 8u), which the loop bound makes always true.) Quadratic
+  // convergence from the measured sequence takes 4 solves; the residuals above the floor are
+  // fixed by the mathematics, so at most one more solve, i.e. 6 evaluations.
+  EXPECT_LE(res.size(), 6u);
 }
 
 }  // namespace
