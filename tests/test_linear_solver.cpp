@@ -2,9 +2,12 @@
 // tridiagonal LU (kBlockLU) against Eigen's SparseLU, and its fallback.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <limits>
 #include <random>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <string>
 
@@ -133,7 +136,23 @@ TEST(BlockLU, MatchesSparseLUOnThePendulumIterationMatrix) {
   const Eigen::VectorXd x_block = Solve(LinearSolverKind::kBlockLU, A, n, b, true, &be_block);
   const Eigen::VectorXd x_lu = Solve(LinearSolverKind::kSparseLU, A, n, b, true, &be_lu);
   EXPECT_EQ(be_block, "blocklu");
-  EXPECT_LT((x_block - x_lu).norm(), 1e-11 * x_lu.norm());
+  // Two backward-stable solvers agree in x only to κ·ε, and κ₂ of this iteration matrix
+  // (symmetric positive definite: mass + h²β·stiffness) is 1.1e6, so κ·ε = 2.4e-10: the former
+  // fixed bound 1e-11 was below that worst case (it passed by a margin of 130, the measured
+  // difference being 7.6e-14 with AVX2 and SSE2 alike). As for the helix matrix above: the
+  // backward error at round-off for both, and the forward difference within 10 κ ε.
+  const Eigen::MatrixXd Ad(A);
+  const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Ad, Eigen::EigenvaluesOnly).eigenvalues();
+  ASSERT_GT(ev.minCoeff(), 0.0) << "not positive definite";
+  const double kappa = ev.maxCoeff() / ev.minCoeff(), eps = std::numeric_limits<double>::epsilon();
+  const double nA = A.norm();
+  const auto backward = [&](const Eigen::VectorXd& x) { return (A * x - b).norm() / (nA * x.norm() + b.norm()); };
+  std::printf("pendulum matrix: kappa %.2e; backward error blocklu %.2e, sparselu %.2e; |x_blocklu - x_sparselu| / |x| = "
+              "%.2e (10 kappa eps = %.2e)\n",
+              kappa, backward(x_block), backward(x_lu), (x_block - x_lu).norm() / x_lu.norm(), 10 * kappa * eps);
+  EXPECT_LT(backward(x_block), 1e-14);
+  EXPECT_LT(backward(x_lu), 1e-14);
+  EXPECT_LT((x_block - x_lu).norm(), 10 * kappa * eps * x_lu.norm());
 }
 
 TEST(BlockLU, SolvesDisconnectedAndGeneralPatterns) {
