@@ -358,7 +358,8 @@ TEST_F(SceneBeams, HelixStandardAndMixedTangentsReachTheSameEquilibrium) {
   // Coarse (10 elements, 50 load steps) so that the standard tangent finishes in seconds: both
   // Newton variants solve the same residual, so their end states agree to the tolerance.
   // measured: standard 6501 iterations (139 steps with cuts), mixed 638 (54 steps);
-  // torsion −0.932587482799 vs −0.932587482798
+  // torsion −0.932587482799 vs −0.932587482798. (The counts depend on round-off — 6040 and 594
+  // with AVX2 — so only their order is asserted.)
   const SceneRun s = RunInProcess("helix", {{"elements", "10"}, {"load_steps", "50"}, {"tangent", "standard"}}, "std");
   const SceneRun m = RunInProcess("helix", {{"elements", "10"}, {"load_steps", "50"}, {"tangent", "mixed"}}, "mix");
   ASSERT_EQ(s.outcome.status, "ok") << s.outcome.message;
@@ -530,15 +531,39 @@ TEST_F(SceneBeams, RetractMergesBoundaryElement) {
     }
 }
 
-// slide: the free exit material coordinate follows the momentum balance ρ A L u̇ = F, the
-// reference integrated by the scene itself with RK4 (independent of the ALE model).
+// slide: the free exit material coordinate follows the momentum balance ρ A L u̇ = F, L̇ = u.
+// The scene integrates that balance itself (sensors length_ref, result
+// max_length_error_vs_momentum_balance); those are the code under test, so the reference here is
+// this test's own RK4 from the scene's resolved parameters, at the recorded times.
 TEST_F(SceneBeams, SlideFollowsMomentumBalance) {
   const SceneRun r = RunInProcess("slide", {{"t_end", "0.3"}}, "slide");
   ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
-  const double err = r.summary["results"]["max_length_error_vs_momentum_balance"].get<double>();
-  const auto L = r.history.column("length"), Lr = r.history.column("length_ref");
-  std::printf("slide: max relative length error %.2e, L(t_end) %.6f m\n", err, L.back());
+  const auto par = [&](const char* k) { return std::stod(r.summary["parameters"][k].get<std::string>()); };
+  const double k = par("force") / (par("rho") * par("width") * par("thickness"));  // F / (ρ A)
+  const auto t = r.history.column("t"), L = r.history.column("length"), Lr = r.history.column("length_ref");
+  ASSERT_GT(t.size(), 10u);
+  double Lx = par("L_start"), ux = 0.0, tx = 0.0, err = 0.0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    while (tx < t[i] - 1e-12) {  // RK4 of L L̈ = F/(ρA) at steps ≤ 1e-5 s
+      const double h = std::min(1e-5, t[i] - tx);
+      const auto f = [k](double LL, double uu, double* dL, double* du) { *dL = uu, *du = k / LL; };
+      double a1, b1, a2, b2, a3, b3, a4, b4;
+      f(Lx, ux, &a1, &b1);
+      f(Lx + 0.5 * h * a1, ux + 0.5 * h * b1, &a2, &b2);
+      f(Lx + 0.5 * h * a2, ux + 0.5 * h * b2, &a3, &b3);
+      f(Lx + h * a3, ux + h * b3, &a4, &b4);
+      Lx += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+      ux += h / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+      tx += h;
+    }
+    err = std::max(err, std::abs(L[i] - Lx) / Lx);
+  }
+  const double err_scene = r.summary["results"]["max_length_error_vs_momentum_balance"].get<double>();
+  std::printf("slide: max relative length error %.2e (scene's own reference %.2e), L(t_end) %.6f m\n", err, err_scene,
+              L.back());
   EXPECT_GT(L.back() - L.front(), 0.05);
-  EXPECT_LT(err, 1e-5);  // measured 4e-8 (elastic stretch + time discretisation)
-  EXPECT_NEAR(L.back(), Lr.back(), 1e-5 * Lr.back());
+  EXPECT_LT(err, 1e-5);  // measured 2e-8 (elastic stretch + time discretisation)
+  // and the scene's own reference and result agree with it
+  EXPECT_LT(err_scene, 1e-5);
+  EXPECT_NEAR(Lr.back(), Lx, 1e-9 * Lx);
 }
