@@ -20,11 +20,30 @@ message(STATUS "ale_ancf tests: ALE_REFERENCE_DIR=${ALE_REFERENCE_DIR}")
 
 set(ALE_TEST_TIMEOUT 900 CACHE STRING "ctest timeout (s) per non-stress test")
 
+# Build time: the test sources are most of the build (GoogleTest, Eigen's decompositions and
+# fixed-size products instantiated in each). They share one precompiled header of what most of
+# them include (GCC falls back to the plain header where the flags differ), and are compiled at
+# ALE_TEST_OPTIMIZATION (default -O1: template instantiation dominates, and what the tests time
+# runs in the libraries, which keep their own -O3).
+set(ALE_TEST_OPTIMIZATION "-O1" CACHE STRING "Optimisation flag of the test sources (the libraries keep theirs)")
+set(ALE_TEST_PCH_HEADERS <cmath> <algorithm> <functional> <map> <memory> <random> <sstream> <fstream>
+    <filesystem> <string> <vector> <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <ale/model.hpp>)
+add_library(ale_test_pch OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/pch_anchor.cpp)
+target_link_libraries(ale_test_pch PRIVATE GTest::gtest ale_plugin)
+target_compile_options(ale_test_pch PRIVATE ${ALE_TEST_OPTIMIZATION})
+target_precompile_headers(ale_test_pch PRIVATE ${ALE_TEST_PCH_HEADERS})
+find_package(nlohmann_json 3 QUIET)
+if(nlohmann_json_FOUND)
+  target_link_libraries(ale_test_pch PRIVATE nlohmann_json::nlohmann_json)
+endif()
+
 file(GLOB ALE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(_src IN LISTS ALE_TEST_SOURCES)
   get_filename_component(_name "${_src}" NAME_WE)
   add_executable(${_name} "${_src}")
   target_link_libraries(${_name} PRIVATE GTest::gtest_main ale_plugin)
+  target_compile_options(${_name} PRIVATE ${ALE_TEST_OPTIMIZATION})
+  target_precompile_headers(${_name} REUSE_FROM ale_test_pch)
   target_compile_definitions(${_name} PRIVATE
     ALE_REFERENCE_DIR="${ALE_REFERENCE_DIR}"
     ALE_SHARED_DIR="${_ale_shared}"

@@ -58,13 +58,18 @@ TEST(CpuCheck, TheBuildRecordsItsIsaAndThisCpuRunsIt) {
     EXPECT_NE(features.find("avx2"), std::string::npos) << features;
     EXPECT_NE(features.find("fma"), std::string::npos) << features;
   }
-  if (level == "x86-64-v4") EXPECT_NE(features.find("avx512f"), std::string::npos) << features;
+  if (level == "x86-64-v4") {
+    EXPECT_NE(features.find("avx512f"), std::string::npos) << features;
+  }
   // this process passed the load-time check, so the CPU has them all (by /proc/cpuinfo too)
   const std::set<std::string> flags = ProcCpuFlags();
   std::istringstream ss(features);
   std::string f;
-  while (std::getline(ss, f, ','))
-    if (!flags.empty() && kProcName.count(f)) EXPECT_EQ(flags.count(kProcName.at(f)), 1u) << f;
+  while (std::getline(ss, f, ',')) {
+    if (!flags.empty() && kProcName.count(f)) {
+      EXPECT_EQ(flags.count(kProcName.at(f)), 1u) << f;
+    }
+  }
 }
 
 }  // namespace
