@@ -3,15 +3,17 @@
 // Per Gauss point g with D_g = ∂S/∂X (32 x 3) and weight w_g:
 //   F = e D_g,  E = ½(FᵀF − I),  S = λ tr(E) I + 2μ E  [+ β C:Ė, Ė = sym(Fᵀ Ḟ), Ḟ = ė D_g]
 //   F^e (3 x 32) = Σ_g w_g F S D_gᵀ                                   (∂U/∂e)
-// Stresses and force are evaluated 8 points at a time (one vector lane per point).
-// The 96 x 96 tangent in 3 x 3 blocks (a, b), with G = F D_gᵀ (3 x 32), C = F Fᵀ:
+// Stresses and force are evaluated L points at a time (one vector lane per point, L = 8 with
+// AVX-512, 4 with AVX2; simd.hpp). The 96 x 96 tangent in 3 x 3 blocks (a, b), with G = F D_gᵀ
+// (3 x 32), C = F Fᵀ:
 //   K_ab = Σ_g w_g [ λ G_a G_bᵀ + μ G_b G_aᵀ + μ (D_a·D_b) C + (D_aᵀ S D_b) I ]
 // evaluated as three dense products instead of 96² per-point updates:
 //   T = Σ_g w_g vec(Gᵀ) vec(Gᵀ)ᵀ (one symmetric rank-n update, 96 x 96, coordinates in component
 //                                  order 32 i + A so that the assembly reads with unit stride),
 //   Σ_g (D_a·D_b)_g (w μ C)_g    (the geometry-only pair products Q times a n x 6 matrix),
 //   Σ_g D_g (w S)_g D_gᵀ          (32 x 32),
-// each by a register-tiled kernel (no heap allocation, unlike Eigen's blocked GEMM at these sizes).
+// each by a register-tiled kernel (no heap allocation, unlike Eigen's blocked GEMM at these sizes)
+// whose tile shape follows from the ISA's lane and register counts.
 // Kelvin–Voigt damping adds β[λ G_a Ġ_bᵀ + μ G_b Ġ_aᵀ] + μβ (D_a·D_b) F Ḟᵀ (Ė depends on e through F).
 #include <algorithm>
 #include <cmath>
@@ -23,29 +25,43 @@
 #include "ale/errors.hpp"
 #include "ale/invariant_elastic.hpp"
 #include "ale/shape_functions.hpp"
+#include "element_kernels.hpp"
+#include "simd.hpp"
 
 namespace ale {
 namespace {
 
-// The point-vectorised tables of a FixedLengthTables (its private Dv_, wv_).
-struct FixedLengthTablesView {
-  int np;
+using simd::LoadU;
+using simd::Splat;
+using simd::StoreU;
+
+// The tables of a FixedLengthTables the kernels read (Dv, wv: its private point-vectorised copies).
+struct TablesView {
+  int np, npad;  // points, and points padded to the 8-point blocks of Dv
   const double* Dv;
   const double* wv;
+  const double* D;  // 32 x 3np
+  const double* Q;  // 528 x np
 };
+constexpr int kPointBlock = 8;  // point block of Dv (FixedLengthTables::Dv_)
 
 // Per-thread scratch, sized on first use for the largest rule seen: no allocation afterwards.
+// Fv, Fdv, Sv, Cw, Cwd hold one column per entry, one row per (padded) point.
 struct Workspace {
-  Eigen::MatrixXd F, Fd, Y, X, Xd, T, Td, TdT, QC, QCd, QU, QUd, Cw, Cwd, Kg;
+  Eigen::MatrixXd Fv, Fdv, Sv, Cw, Cwd, X, Xd, Y, T, Td, TdT, QC, QCd, QU, QUd, Kg;
   int np = -1;
   void Reserve(int n) {
     if (n == np) return;
     np = n;
-    F.resize(3, 3 * n);
-    Fd.resize(3, 3 * n);
-    Y.resize(32, 3 * n);
+    const int npad = (n + kPointBlock - 1) / kPointBlock * kPointBlock;
+    Fv.resize(npad, 9);
+    Fdv.resize(npad, 9);
+    Sv.resize(npad, 9);
+    Cw.resize(npad, 6);
+    Cwd.resize(npad, 9);
     X.resize(96, n);
     Xd.resize(96, n);
+    Y.resize(32, 3 * n);
     T.resize(96, 96);
     Td.resize(96, 96);
     TdT.resize(96, 96);
@@ -53,8 +69,6 @@ struct Workspace {
     QCd.resize(528, 9);
     QU.resize(32, 6 * 32);
     QUd.resize(32, 9 * 32);
-    Cw.resize(n, 6);
-    Cwd.resize(n, 9);
     Kg.resize(32, 32);
   }
 };
@@ -79,71 +93,72 @@ constexpr int kSym[6][2] = {{0, 0}, {1, 1}, {2, 2}, {1, 0}, {2, 0}, {2, 1}};
 constexpr int kSymIndex[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};  // (i, j) -> s of kSym
 
 // ---------------------------------------------------------------------------------------------
-// Register-tiled kernels on 8-wide double vectors (GCC/Clang vector extensions: AVX-512 zmm
-// registers under -march=native on this machine, lowered to narrower instructions elsewhere).
-typedef double v8d __attribute__((vector_size(64), __may_alias__, aligned(8)));
-inline v8d Splat8(double x) { return v8d{x, x, x, x, x, x, x, x}; }
-inline v8d Load8(const double* p) { return *reinterpret_cast<const v8d*>(p); }
-inline void Store8(double* p, v8d v) { *reinterpret_cast<v8d*>(p) = v; }
+// Register-tiled kernels on L-wide double vectors (simd::Vec<L>) for R vector registers.
 
-// C(0:8MV, 0:NR) = Σ_k A(0:8MV, k) B(c, k): A column-major (leading dimension lda), B(c, k) at
-// B[c·bsc + k·bsk], C column-major (ldc). 8MV·NR accumulators stay in registers.
-template <int MV, int NR>
+// C(0:L·MV, 0:NR) = Σ_k A(0:L·MV, k) B(c, k): A column-major (leading dimension lda), B(c, k) at
+// B[c·bsc + k·bsk], C column-major (ldc). MV·NR accumulators + MV loads + 1 broadcast registers.
+template <int L, int MV, int NR>
 inline void TileABt(const double* A, int lda, const double* B, int bsc, int bsk, int K, double* C, int ldc) {
-  v8d acc[NR][MV];
+  using V = simd::Vec<L>;
+  V acc[NR][MV];
   for (int c = 0; c < NR; ++c)
-    for (int v = 0; v < MV; ++v) acc[c][v] = Splat8(0.0);
+    for (int v = 0; v < MV; ++v) acc[c][v] = Splat<L>(0.0);
   for (int k = 0; k < K; ++k) {
-    v8d a[MV];
-    for (int v = 0; v < MV; ++v) a[v] = Load8(A + static_cast<std::ptrdiff_t>(k) * lda + 8 * v);
+    V a[MV];
+    for (int v = 0; v < MV; ++v) a[v] = LoadU<L>(A + static_cast<std::ptrdiff_t>(k) * lda + L * v);
     const double* b = B + static_cast<std::ptrdiff_t>(k) * bsk;
     for (int c = 0; c < NR; ++c) {
-      const v8d bc = Splat8(b[c * bsc]);
+      const V bc = Splat<L>(b[c * bsc]);
       for (int v = 0; v < MV; ++v) acc[c][v] += a[v] * bc;
     }
   }
   for (int c = 0; c < NR; ++c)
-    for (int v = 0; v < MV; ++v) Store8(C + static_cast<std::ptrdiff_t>(c) * ldc + 8 * v, acc[c][v]);
+    for (int v = 0; v < MV; ++v) StoreU<L>(C + static_cast<std::ptrdiff_t>(c) * ldc + L * v, acc[c][v]);
 }
 
-// T = X Xᵀ (96 x 96, full symmetric) for X 96 x K column-major: the 8-column tiles of the lower
-// triangle (rows from the tile's first column down), then the strict upper triangle mirrored.
-inline void SymRankK96(const double* X, int K, double* T) {
-  for (int C = 0; C < 12; ++C) {
-    int r = 8 * C;
-    for (; 96 - r >= 24; r += 24) TileABt<3, 8>(X + r, 96, X + 8 * C, 1, 96, K, T + 96 * 8 * C + r, 96);
-    if (96 - r == 16) TileABt<2, 8>(X + r, 96, X + 8 * C, 1, 96, K, T + 96 * 8 * C + r, 96);
-    if (96 - r == 8) TileABt<1, 8>(X + r, 96, X + 8 * C, 1, 96, K, T + 96 * 8 * C + r, 96);
-  }
-  for (int c = 0; c < 96; ++c)
-    for (int r = 0; r < c; ++r) T[96 * c + r] = T[96 * r + c];
+// Rows r .. M−1 (M − r a multiple of L) of one NR-column block of C = A Bᵀ (arguments as TileABt,
+// A and C at row 0): tiles of MV vectors, the remainder by the next smaller tile height.
+template <int L, int MV, int NR>
+void ColumnBlock(const double* A, int lda, const double* B, int bsc, int bsk, int K, double* C, int ldc, int r, int M) {
+  for (; M - r >= L * MV; r += L * MV) TileABt<L, MV, NR>(A + r, lda, B, bsc, bsk, K, C + r, ldc);
+  if constexpr (MV > 1)
+    if (r < M) ColumnBlock<L, MV - 1, NR>(A, lda, B, bsc, bsk, K, C, ldc, r, M);
 }
 
-// U = X Zᵀ (96 x 96, general) for X, Z 96 x K column-major, and Ut = its transpose.
-inline void RankK96(const double* X, const double* Z, int K, double* U, double* Ut) {
-  for (int C = 0; C < 12; ++C)
-    for (int r = 0; r < 96; r += 24) TileABt<3, 8>(X + r, 96, Z + 8 * C, 1, 96, K, U + 96 * 8 * C + r, 96);
-  for (int c = 0; c < 96; ++c)
-    for (int r = 0; r < 96; ++r) Ut[96 * r + c] = U[96 * c + r];
+// Tile of the square products: NR = R/4 columns, MV = (R − 1)/(NR + 1) row vectors (AVX-512:
+// 24 x 8, 28 registers; AVX2: 12 x 4, 16 registers).
+template <int L, int R>
+struct SquareTile {
+  static constexpr int NR = R / 4, MV = (R - 1) / (NR + 1);
+  static_assert(NR % L == 0 && MV * NR + MV + 1 <= R, "SquareTile: tile does not fit");
+};
+
+// C = A Bᵀ (n x n, n a multiple of NR) for A (lda) and B (ldb) n x K column-major. With `sym`
+// (C symmetric) only the column blocks' rows from the diagonal down, then the upper triangle mirrored.
+template <int L, int R>
+void ProductABt(const double* A, int lda, const double* B, int ldb, int K, double* C, int n, bool sym) {
+  constexpr int NR = SquareTile<L, R>::NR, MV = SquareTile<L, R>::MV;
+  for (int c0 = 0; c0 < n; c0 += NR)
+    ColumnBlock<L, MV, NR>(A, lda, B + c0, 1, ldb, K, C + static_cast<std::ptrdiff_t>(n) * c0, n, sym ? c0 : 0, n);
+  if (sym)
+    for (int c = 0; c < n; ++c)
+      for (int r = 0; r < c; ++r) C[n * c + r] = C[n * r + c];
 }
 
-// Kg = Y Dᵀ (32 x 32, full symmetric) for Y, D 32 x K column-major (lower 8-column tiles, mirrored).
-inline void SymProduct32(const double* Y, const double* D, int K, double* Kg) {
-  TileABt<2, 8>(Y, 32, D, 1, 32, K, Kg, 32);
-  TileABt<2, 8>(Y + 16, 32, D, 1, 32, K, Kg + 16, 32);
-  TileABt<3, 8>(Y + 8, 32, D + 8, 1, 32, K, Kg + 32 * 8 + 8, 32);
-  TileABt<2, 8>(Y + 16, 32, D + 16, 1, 32, K, Kg + 32 * 16 + 16, 32);
-  TileABt<1, 8>(Y + 24, 32, D + 24, 1, 32, K, Kg + 32 * 24 + 24, 32);
-  for (int c = 0; c < 32; ++c)
-    for (int r = 0; r < c; ++r) Kg[32 * c + r] = Kg[32 * r + c];
+// QC(:, 0:N) = Q W(:, 0:N) for Q 528 x np and W npad x N (column-major, ld ldw): tiles of 2 row
+// vectors by NC columns (2NC + 3 ≤ R registers), the N columns in equal chunks.
+template <int L, int R, int N>
+void PairColumns(const double* Q, int np, const double* W, int ldw, double* QC) {
+  constexpr int kMax = (R - 3) / 2, chunks = (N + kMax - 1) / kMax, NC = (N + chunks - 1) / chunks;
+  ColumnBlock<L, 2, NC>(Q, 528, W, ldw, 1, np, QC, 528, 0, 528);
+  if constexpr (N > NC) PairColumns<L, R, N - NC>(Q, np, W + static_cast<std::ptrdiff_t>(NC) * ldw, ldw, QC + 528 * NC);
 }
 
-// QU_s = unpacked Σ_g Q_g W_g(s) for the NS columns s of W (np x NS): the packed product
-// (528 x NS) into QC, then each column spread over a full symmetric 32 x 32 matrix QU_s.
-template <int NS>
-void PairProducts(const Eigen::MatrixXd& Q, const Eigen::MatrixXd& W, Eigen::MatrixXd* QC, Eigen::MatrixXd* QU) {
-  const int np = static_cast<int>(Q.cols());
-  for (int r = 0; r < 528; r += 16) TileABt<2, NS>(Q.data() + r, 528, W.data(), np, 1, np, QC->data() + r, 528);
+// QU_s = unpacked Σ_g Q_g W_g(s) for the NS columns s of W: the packed product (528 x NS) into QC,
+// then each column spread over a full symmetric 32 x 32 matrix QU_s.
+template <int L, int R, int NS>
+void PairProducts(const TablesView& t, const Eigen::MatrixXd& W, Eigen::MatrixXd* QC, Eigen::MatrixXd* QU) {
+  PairColumns<L, R, NS>(t.Q, t.np, W.data(), static_cast<int>(W.rows()), QC->data());
   for (int s = 0; s < NS; ++s) {
     double* U = QU->data() + 1024 * s;
     const double* qc = QC->data() + 528 * s;
@@ -153,146 +168,187 @@ void PairProducts(const Eigen::MatrixXd& Q, const Eigen::MatrixXd& W, Eigen::Mat
   }
 }
 
-// Stresses and force with the Gauss points vectorised 8 at a time (the tables' Dv layout; padded
-// points have zero D and weight). f = Σ_g w F S D_gᵀ; with `per_point`, F (and Ḟ) of every point
-// into ws.F (ws.Fd) and w S into ws.Y (3 x 3 blocks in its first three rows).
-void StressesAndForce(const FixedLengthTablesView& t, const Mat3x32& e_abs, const Mat3x32* e_dot, double lambda,
-                      double mu, double beta, Workspace& ws, bool per_point, Vec96* f) {
-  const Mat3x32 e = CenteredNodalVectors(e_abs);
-  const int np = t.np, nblk = (np + 7) / 8;
-  alignas(64) v8d acc[96];  // acc[3A + i]: per-lane partial sums of f(i, A)
-  for (int r = 0; r < 96; ++r) acc[r] = Splat8(0.0);
-  const double two_mu = 2.0 * mu;
-  for (int blk = 0; blk < nblk; ++blk) {
-    const double* Db = t.Dv + static_cast<std::ptrdiff_t>(blk) * 3 * 32 * 8;
-    v8d F[3][3], Fd[3][3];
+// F_m = e_m D at the L points of Db (entry (k, A) at Db[(32k + A)·8]) for NM nodal matrices at
+// once: NM (9 accumulators + 3 broadcasts) + 1 load registers, so two at once only with 32.
+template <int L, int NM>
+inline void Gradients(const Mat3x32* const* e, const double* Db, simd::Vec<L> (*F)[3][3]) {
+  using V = simd::Vec<L>;
+  for (int m = 0; m < NM; ++m)
     for (int i = 0; i < 3; ++i)
-      for (int k = 0; k < 3; ++k) F[i][k] = Fd[i][k] = Splat8(0.0);
-    for (int k = 0; k < 3; ++k)
-      for (int A = 0; A < 32; ++A) {
-        const v8d d = Load8(Db + (k * 32 + A) * 8);
-        for (int i = 0; i < 3; ++i) F[i][k] += e(i, A) * d;
-        if (e_dot)
-          for (int i = 0; i < 3; ++i) Fd[i][k] += (*e_dot)(i, A) * d;
-      }
+      for (int k = 0; k < 3; ++k) F[m][i][k] = Splat<L>(0.0);
+  for (int A = 0; A < 32; ++A) {
+    V b[NM][3];
+    for (int m = 0; m < NM; ++m)
+      for (int i = 0; i < 3; ++i) b[m][i] = Splat<L>((*e[m])(i, A));
+    for (int k = 0; k < 3; ++k) {
+      const V d = LoadU<L>(Db + (32 * k + A) * kPointBlock);
+      for (int m = 0; m < NM; ++m)
+        for (int i = 0; i < 3; ++i) F[m][i][k] += b[m][i] * d;
+    }
+  }
+}
+
+// Per-point fields of the tangent, point-vectorised (one row per padded point): F, Ḟ, w S (with
+// the mixed-stress correction), w μ C (6, kSym order) and w μ β F Ḟᵀ (9, row-major).
+struct PointFields {
+  double *F, *Fd, *S, *Cw, *Cwd;
+  int ld;
+};
+
+// Stresses and force with the Gauss points vectorised L at a time (the tables' Dv layout; padded
+// points have zero D and weight). f = Σ_g w F S D_gᵀ; with `out`, the per-point fields.
+template <int L, int R>
+void StressesAndForce(const TablesView& t, const Mat3x32& e_abs, const Mat3x32* e_dot, const Mat3x32* de,
+                      double lambda, double mu, double beta, const PointFields* out, Vec96* f) {
+  static_assert(kPointBlock % L == 0, "point blocks of Dv must hold whole vectors");
+  using V = simd::Vec<L>;
+  const Mat3x32 e = CenteredNodalVectors(e_abs);
+  const Mat3x32* const m[2] = {&e, e_dot};
+  const int nvec = (t.np + L - 1) / L;
+  V acc[96];  // acc[3A + i]: per-lane partial sums of f(i, A)
+  for (int r = 0; r < 96; ++r) acc[r] = Splat<L>(0.0);
+  const double two_mu = 2.0 * mu;
+  for (int pv = 0; pv < nvec; ++pv) {
+    const int p0 = L * pv;
+    const double* Db = t.Dv + static_cast<std::ptrdiff_t>(p0 / kPointBlock) * 3 * 32 * kPointBlock + p0 % kPointBlock;
+    V FF[2][3][3];  // F, Ḟ
+    if (e_dot && 2 * (9 + 3) + 1 <= R) {
+      Gradients<L, 2>(m, Db, FF);
+    } else {
+      Gradients<L, 1>(m, Db, FF);
+      if (e_dot) Gradients<L, 1>(m + 1, Db, FF + 1);
+    }
+    const V (&F)[3][3] = FF[0];
+    const V (&Fd)[3][3] = FF[1];
     // S = λ tr E I + 2μ E, E = ½(FᵀF − I)  [+ β (λ tr Ė I + 2μ Ė), Ė = sym(FᵀḞ)]; lower triangle, then mirrored
-    v8d S[3][3];
+    V S[3][3];
     for (int k = 0; k < 3; ++k)
       for (int l = 0; l <= k; ++l) S[k][l] = 0.5 * (F[0][k] * F[0][l] + F[1][k] * F[1][l] + F[2][k] * F[2][l]);
-    for (int k = 0; k < 3; ++k) S[k][k] -= Splat8(0.5);
-    const v8d tr = S[0][0] + S[1][1] + S[2][2];
+    for (int k = 0; k < 3; ++k) S[k][k] -= Splat<L>(0.5);
+    const V tr = S[0][0] + S[1][1] + S[2][2];
     for (int k = 0; k < 3; ++k)
       for (int l = 0; l <= k; ++l) S[k][l] = two_mu * S[k][l];
     for (int k = 0; k < 3; ++k) S[k][k] += lambda * tr;
     if (e_dot) {
-      v8d Ed[3][3];
+      V Ed[3][3];
       for (int k = 0; k < 3; ++k)
         for (int l = 0; l <= k; ++l)
           Ed[k][l] = 0.5 * (F[0][k] * Fd[0][l] + F[1][k] * Fd[1][l] + F[2][k] * Fd[2][l] + Fd[0][k] * F[0][l] +
                             Fd[1][k] * F[1][l] + Fd[2][k] * F[2][l]);
-      const v8d trd = Ed[0][0] + Ed[1][1] + Ed[2][2];
+      const V trd = Ed[0][0] + Ed[1][1] + Ed[2][2];
       for (int k = 0; k < 3; ++k)
         for (int l = 0; l <= k; ++l) S[k][l] += (beta * two_mu) * Ed[k][l];
       for (int k = 0; k < 3; ++k) S[k][k] += (beta * lambda) * trd;
     }
     for (int k = 0; k < 3; ++k)
       for (int l = k + 1; l < 3; ++l) S[k][l] = S[l][k];
-    const v8d w = Load8(t.wv + 8 * blk);
-    v8d P[3][3];  // w F S
+    const V w = LoadU<L>(t.wv + p0);
+    V P[3][3];  // w F S
     for (int i = 0; i < 3; ++i)
       for (int l = 0; l < 3; ++l) P[i][l] = w * (F[i][0] * S[0][l] + F[i][1] * S[1][l] + F[i][2] * S[2][l]);
     for (int A = 0; A < 32; ++A) {
-      const v8d d0 = Load8(Db + A * 8), d1 = Load8(Db + (32 + A) * 8), d2 = Load8(Db + (64 + A) * 8);
+      const V d0 = LoadU<L>(Db + A * kPointBlock), d1 = LoadU<L>(Db + (32 + A) * kPointBlock),
+              d2 = LoadU<L>(Db + (64 + A) * kPointBlock);
       for (int i = 0; i < 3; ++i) acc[3 * A + i] += P[i][0] * d0 + P[i][1] * d1 + P[i][2] * d2;
     }
-    if (per_point) {
-      const int lanes = std::min(8, np - 8 * blk);
-      for (int lane = 0; lane < lanes; ++lane) {
-        const int g = 8 * blk + lane;
-        for (int k = 0; k < 3; ++k)
-          for (int i = 0; i < 3; ++i) {
-            ws.F(i, 3 * g + k) = F[i][k][lane];
-            if (e_dot) ws.Fd(i, 3 * g + k) = Fd[i][k][lane];
-            ws.Y(i, 3 * g + k) = w[lane] * S[i][k][lane];
-          }
+    if (!out) continue;
+    const auto put = [&](double* base, int col, const V& v) { StoreU<L>(base + static_cast<std::ptrdiff_t>(col) * out->ld + p0, v); };
+    V wS[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l) wS[k][l] = w * S[k][l];
+    if (de) {  // mixed-stress tangent: S* = C : (E − ½ ΔFᵀΔF), ΔF = de D
+      V dF[1][3][3], dE[3][3];
+      Gradients<L, 1>(&de, Db, dF);
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l)
+          dE[k][l] = -0.5 * (dF[0][0][k] * dF[0][0][l] + dF[0][1][k] * dF[0][1][l] + dF[0][2][k] * dF[0][2][l]);
+      const V trd = lambda * (dE[0][0] + dE[1][1] + dE[2][2]);
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) wS[k][l] += w * (k == l ? trd + two_mu * dE[k][l] : two_mu * dE[k][l]);
+    }
+    const V wmu = mu * w;
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) {
+        put(out->F, 3 * i + k, F[i][k]);
+        put(out->S, 3 * i + k, wS[i][k]);
       }
+    for (int s = 0; s < 6; ++s) {
+      const int i = kSym[s][0], j = kSym[s][1];
+      put(out->Cw, s, wmu * (F[i][0] * F[j][0] + F[i][1] * F[j][1] + F[i][2] * F[j][2]));
+    }
+    if (e_dot) {
+      const V wmub = beta * wmu;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          put(out->Fd, 3 * i + j, Fd[i][j]);
+          put(out->Cwd, 3 * i + j, wmub * (F[i][0] * Fd[j][0] + F[i][1] * Fd[j][1] + F[i][2] * Fd[j][2]));
+        }
     }
   }
-  double* fp = f->data();
-  for (int r = 0; r < 96; ++r) {
-    const v8d a = acc[r];
-    fp[r] = ((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]));
+  // horizontal sums, L rows at a time by a register transpose
+  for (int r = 0; r < 96; r += L) {
+    V blk[L];
+    for (int k = 0; k < L; ++k) blk[k] = acc[r + k];
+    simd::Transpose<L>(blk);
+    StoreU<L>(f->data() + r, simd::SumRows<L>(blk));
   }
 }
 
-}  // namespace
-
-void SolidElement::CalcElasticForce(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot,
-                                    Vec96* f) const {
-  const double beta = options_.stiffness_damping;
-  if (beta == 0.0) e_dot = nullptr;
-  if (t.invariant()) {
-    t.invariant()->CalcForce(e, e_dot, beta, f);
-    return;
+// out(a + 32r) = Σ_k Dg(a + 32k) c(r, k) for a < 32, r < 3 (Dg 32 x 3 column-major; c(r, k) =
+// column 3r + k of the point-vectorised field, row g): one point's 32 x 3 · 3 x 3 product.
+template <int L>
+inline void PointProduct(const double* Dg, const double* field, int ld, int g, double scale, double* out) {
+  using V = simd::Vec<L>;
+  V c[9];
+  for (int q = 0; q < 9; ++q) c[q] = Splat<L>(scale * field[static_cast<std::ptrdiff_t>(q) * ld + g]);
+  for (int a = 0; a < 32; a += L) {
+    const V d0 = LoadU<L>(Dg + a), d1 = LoadU<L>(Dg + 32 + a), d2 = LoadU<L>(Dg + 64 + a);
+    for (int r = 0; r < 3; ++r) StoreU<L>(out + 32 * r + a, d0 * c[3 * r] + d1 * c[3 * r + 1] + d2 * c[3 * r + 2]);
   }
-  Workspace& ws = GetWorkspace(t.num_points());
-  StressesAndForce(FixedLengthTablesView{t.num_points(), t.Dv_.data(), t.wv_.data()}, e, e_dot, material_.Lambda(),
-                   material_.Mu(), beta, ws, false, f);
 }
 
-void SolidElement::CalcElasticForceAndTangent(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot,
-                                              Vec96* f, Mat96* K, Mat96* R, const Mat3x32* de) const {
-  const double beta = options_.stiffness_damping;
-  if (beta == 0.0) e_dot = nullptr;
-  if (t.invariant()) {
-    t.invariant()->CalcForceAndTangent(e, e_dot, beta, f, K, R, de);
-    return;
-  }
-  const double lambda = material_.Lambda(), mu = material_.Mu();
+// (Dv, wv: FixedLengthTables' private Dv_, wv_, passed in by detail::KernelAccess.)
+TablesView View(const FixedLengthTables& t, const Eigen::VectorXd& Dv, const Eigen::VectorXd& wv) {
   const int np = t.num_points();
-  const auto& D = t.D();
+  return TablesView{np, (np + kPointBlock - 1) / kPointBlock * kPointBlock, Dv.data(), wv.data(), t.D().data(),
+                    t.pair_products().data()};
+}
+
+template <int L, int R>
+void QuadratureForceAndTangent(const TablesView& t, const double* weights, const Mat3x32& e, const Mat3x32* e_dot,
+                               const Mat3x32* de, double lambda, double mu, double beta, Vec96* f, Mat96* K,
+                               Mat96* R_out) {
+  const int np = t.np;
   Workspace& ws = GetWorkspace(np);
-  StressesAndForce(FixedLengthTablesView{np, t.Dv_.data(), t.wv_.data()}, e, e_dot, lambda, mu, beta, ws, true, f);
+  const PointFields pf{ws.Fv.data(), ws.Fdv.data(), ws.Sv.data(), ws.Cw.data(), ws.Cwd.data(), t.npad};
+  StressesAndForce<L, R>(t, e, e_dot, de, lambda, mu, beta, &pf, f);
 
   // Coordinates in component order: row 32 i + A of X is G(i, A) = √w (F D_A)_i at the point of
   // its column, so T(32i+a, 32j+b) = Σ_g w G(i,a) G(j,b) and K(3a+i, 3b+j) reads every term with
   // unit stride in a. Per point also Y_g = D_g (wS)_g for Kg = Σ_g D_g (wS)_g D_gᵀ.
   for (int g = 0; g < np; ++g) {
-    const double w = t.weights()[g];
-    const double sw = std::sqrt(w);
-    const Mat3 F = ws.F.block<3, 3>(0, 3 * g);
-    const Eigen::Map<const Mat32x3> Dg(D.data() + 96 * g);
-    Eigen::Map<Mat32x3>(ws.X.col(g).data()).noalias() = Dg * (sw * F).transpose();
-    const Mat3 C = F * F.transpose();
-    for (int s = 0; s < 6; ++s) ws.Cw(g, s) = w * mu * C(kSym[s][0], kSym[s][1]);
-    Mat3 wS = ws.Y.block<3, 3>(0, 3 * g);
-    if (de) {  // mixed-stress tangent: S* = C : (E − ½ ΔFᵀΔF)
-      const Mat3 dF = *de * Dg;
-      const Mat3 dE = -0.5 * dF.transpose() * dF;
-      wS += w * (lambda * dE.trace() * Mat3::Identity() + 2.0 * mu * dE);
-    }
-    ws.Y.middleCols<3>(3 * g).noalias() = Dg * wS;
-    if (e_dot) {
-      const Mat3 Fd = ws.Fd.block<3, 3>(0, 3 * g);
-      Eigen::Map<Mat32x3>(ws.Xd.col(g).data()).noalias() = Dg * (sw * Fd).transpose();
-      const Mat3 Cd = F * Fd.transpose();  // F Ḟᵀ
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) ws.Cwd(g, 3 * i + j) = w * mu * beta * Cd(i, j);
-    }
+    const double sw = std::sqrt(weights[g]);
+    const double* Dg = t.D + 96 * static_cast<std::ptrdiff_t>(g);
+    PointProduct<L>(Dg, pf.F, pf.ld, g, sw, ws.X.col(g).data());
+    PointProduct<L>(Dg, pf.S, pf.ld, g, 1.0, ws.Y.col(3 * g).data());
+    if (e_dot) PointProduct<L>(Dg, pf.Fd, pf.ld, g, sw, ws.Xd.col(g).data());
   }
-  SymProduct32(ws.Y.data(), D.data(), 3 * np, ws.Kg.data());
-  SymRankK96(ws.X.data(), np, ws.T.data());
-  PairProducts<6>(t.pair_products(), ws.Cw, &ws.QC, &ws.QU);
+  ProductABt<L, R>(ws.Y.data(), 32, t.D, 32, 3 * np, ws.Kg.data(), 32, true);
+  ProductABt<L, R>(ws.X.data(), 96, ws.X.data(), 96, np, ws.T.data(), 96, true);
+  PairProducts<L, R, 6>(t, ws.Cw, &ws.QC, &ws.QU);
   if (e_dot) {
-    RankK96(ws.X.data(), ws.Xd.data(), np, ws.Td.data(), ws.TdT.data());  // Σ w vec(G)vec(Ġ)ᵀ and its transpose
-    PairProducts<9>(t.pair_products(), ws.Cwd, &ws.QCd, &ws.QUd);
+    // Σ w vec(G)vec(Ġ)ᵀ and its transpose
+    ProductABt<L, R>(ws.X.data(), 96, ws.Xd.data(), 96, np, ws.Td.data(), 96, false);
+    for (int c = 0; c < 96; ++c)
+      for (int r = 0; r < 96; ++r) ws.TdT(c, r) = ws.Td(r, c);
+    PairProducts<L, R, 9>(t, ws.Cwd, &ws.QCd, &ws.QUd);
   }
   // K(3a+i, 3b+j) = Km + δ_ij Kg(a,b) [+ viscous part], R = β Km, with the material part
   //   Km = λ T(32i+a, 32j+b) + μ T(32j+a, 32i+b) + μ Σ_g Q_g(ab) C_g(ij)
   // and, with damping (Ė = sym(FᵀḞ) depends on e through F),
   //   β [λ Td(32i+a, 32j+b) + μ Td(32i+b, 32j+a)] + μβ Σ_g Q_g(ab) (F Ḟᵀ)_g(ij).
   const double* T = ws.T.data();
-  const bool want_R = R != nullptr && e_dot != nullptr;
+  const bool want_R = R_out != nullptr && e_dot != nullptr;
   for (int b = 0; b < 32; ++b) {
     for (int j = 0; j < 3; ++j) {
       alignas(64) double kv[3][32], rv[3][32];
@@ -321,7 +377,7 @@ void SolidElement::CalcElasticForceAndTangent(const FixedLengthTables& t, const 
         kc[3 * a + 2] = kv[2][a];
       }
       if (want_R) {
-        double* rc = R->data() + 96 * (3 * b + j);
+        double* rc = R_out->data() + 96 * (3 * b + j);
         for (int a = 0; a < 32; ++a) {
           rc[3 * a] = rv[0][a];
           rc[3 * a + 1] = rv[1][a];
@@ -330,17 +386,66 @@ void SolidElement::CalcElasticForceAndTangent(const FixedLengthTables& t, const 
       }
     }
   }
-  if (R && !e_dot) R->setZero();
+  if (R_out && !e_dot) R_out->setZero();
+}
+
+}  // namespace
+
+namespace detail {
+
+void KernelAccess::ElasticForce(const SolidElement& el, const FixedLengthTables& t, const Mat3x32& e,
+                                const Mat3x32* e_dot, Vec96* f, KernelShape shape) {
+  const double beta = el.options().stiffness_damping;
+  if (beta == 0.0) e_dot = nullptr;
+  if (t.invariant()) {
+    InvariantForce(*t.invariant(), e, e_dot, beta, f, shape);
+    return;
+  }
+  const double lambda = el.material().Lambda(), mu = el.material().Mu();
+  const TablesView v = View(t, t.Dv_, t.wv_);
+  if (shape == KernelShape::kAvx512)
+    StressesAndForce<8, 32>(v, e, e_dot, nullptr, lambda, mu, beta, nullptr, f);
+  else
+    StressesAndForce<simd::kLanes, simd::kRegisters>(v, e, e_dot, nullptr, lambda, mu, beta, nullptr, f);
+}
+
+void KernelAccess::ElasticForceAndTangent(const SolidElement& el, const FixedLengthTables& t, const Mat3x32& e,
+                                          const Mat3x32* e_dot, Vec96* f, Mat96* K, Mat96* R, const Mat3x32* de,
+                                          KernelShape shape) {
+  const double beta = el.options().stiffness_damping;
+  if (beta == 0.0) e_dot = nullptr;
+  if (t.invariant()) {
+    InvariantForceAndTangent(*t.invariant(), e, e_dot, beta, f, K, R, de, shape);
+    return;
+  }
+  const double lambda = el.material().Lambda(), mu = el.material().Mu();
+  const TablesView v = View(t, t.Dv_, t.wv_);
+  const double* w = t.weights().data();
+  if (shape == KernelShape::kAvx512)
+    QuadratureForceAndTangent<8, 32>(v, w, e, e_dot, de, lambda, mu, beta, f, K, R);
+  else
+    QuadratureForceAndTangent<simd::kLanes, simd::kRegisters>(v, w, e, e_dot, de, lambda, mu, beta, f, K, R);
+}
+
+}  // namespace detail
+
+void SolidElement::CalcElasticForce(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot,
+                                    Vec96* f) const {
+  detail::KernelAccess::ElasticForce(*this, t, e, e_dot, f, detail::KernelShape::kNative);
+}
+
+void SolidElement::CalcElasticForceAndTangent(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot,
+                                              Vec96* f, Mat96* K, Mat96* R, const Mat3x32* de) const {
+  detail::KernelAccess::ElasticForceAndTangent(*this, t, e, e_dot, f, K, R, de, detail::KernelShape::kNative);
 }
 
 double SolidElement::CalcStrainEnergy(const FixedLengthTables& t, const Mat3x32& e) const {
   if (t.invariant()) return t.invariant()->CalcEnergy(e);
   const double lambda = material_.Lambda(), mu = material_.Mu();
-  Workspace& ws = GetWorkspace(t.num_points());
-  ws.F.noalias() = CenteredNodalVectors(e) * t.D();
+  const Mat3x32 ec = CenteredNodalVectors(e);
   double U = 0.0;
   for (int g = 0; g < t.num_points(); ++g) {
-    const Mat3 F = ws.F.block<3, 3>(0, 3 * g);
+    const Mat3 F = ec * t.D().middleCols<3>(3 * g);
     const Mat3 E = 0.5 * (F.transpose() * F - Mat3::Identity());
     U += t.weights()[g] * (0.5 * lambda * E.trace() * E.trace() + mu * E.squaredNorm());
   }

@@ -41,12 +41,8 @@
 #include "ale/errors.hpp"
 #include "ale/quadrature.hpp"
 #include "ale/shape_functions.hpp"
-
-// The 8-wide vector type below is internal (anonymous namespace); without AVX-512 GCC warns that
-// passing it by value "changes the ABI", which cannot matter here.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
+#include "element_kernels.hpp"
+#include "simd.hpp"
 
 namespace ale {
 namespace {
@@ -61,160 +57,18 @@ constexpr int kKindBit[4] = {0, 1, 2, 4};
 
 constexpr int Kappa(int a) { return (a / 4) ^ kKindBit[a % 4]; }
 
-// ---------------------------------------------------------------------------------------------
-// 8-wide double vectors. With AVX-512, a GCC/Clang vector-extension type (one zmm register);
-// otherwise a struct of native 4- (AVX) or 2-wide (SSE2) vectors: GCC lowers 64-byte vector
-// types very poorly on narrower targets (10x slower), the struct form keeps them in registers.
-// may_alias: the types are used to access double arrays.
-#if defined(__has_builtin)
-#if __has_builtin(__builtin_shufflevector)
-#define ALE_HAVE_SHUFFLEVECTOR 1
-#endif
-#endif
+using simd::Load;
+using simd::LoadU;
+using simd::Splat;
+using simd::Store;
+using simd::StoreU;
 
-#if defined(__AVX512F__)
-typedef double v8d __attribute__((vector_size(64), __may_alias__));
-typedef double v8du __attribute__((vector_size(64), __may_alias__, aligned(8)));
-typedef double v4d __attribute__((vector_size(32), __may_alias__));
-typedef double v4du __attribute__((vector_size(32), __may_alias__, aligned(8)));
-
-inline v8d Load(const double* p) { return *reinterpret_cast<const v8d*>(p); }  // 64-aligned
-inline void Store(double* p, v8d v) { *reinterpret_cast<v8d*>(p) = v; }        // 64-aligned
-inline v8d LoadU(const double* p) { return *reinterpret_cast<const v8du*>(p); }
-inline void StoreU(double* p, v8d v) { *reinterpret_cast<v8du*>(p) = v; }
-inline v4d Load4U(const double* p) { return *reinterpret_cast<const v4du*>(p); }
-inline void Store4U(double* p, v4d v) { *reinterpret_cast<v4du*>(p) = v; }
-inline v8d Splat(double s) { return v8d{s, s, s, s, s, s, s, s}; }
-
-#ifdef ALE_HAVE_SHUFFLEVECTOR
-#define ALE_SHUF(a, b, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
-#else
-typedef long long v8i __attribute__((vector_size(64)));
-#define ALE_SHUF(a, b, ...) __builtin_shuffle(a, b, v8i{__VA_ARGS__})
-#endif
-
-// In-register 8 x 8 transpose: r[k] (row k) -> r[k] (column k).
-inline void Transpose8(v8d r[8]) {
-  v8d t[8], u[8];
-  for (int k = 0; k < 8; k += 2) {
-    t[k] = ALE_SHUF(r[k], r[k + 1], 0, 8, 2, 10, 4, 12, 6, 14);
-    t[k + 1] = ALE_SHUF(r[k], r[k + 1], 1, 9, 3, 11, 5, 13, 7, 15);
-  }
-  for (int k = 0; k < 8; k += 4) {
-    for (int m = 0; m < 2; ++m) {
-      u[k + m] = ALE_SHUF(t[k + m], t[k + m + 2], 0, 1, 8, 9, 4, 5, 12, 13);
-      u[k + m + 2] = ALE_SHUF(t[k + m], t[k + m + 2], 2, 3, 10, 11, 6, 7, 14, 15);
-    }
-  }
-  for (int m = 0; m < 4; ++m) {
-    r[m] = ALE_SHUF(u[m], u[m + 4], 0, 1, 2, 3, 8, 9, 10, 11);
-    r[m + 4] = ALE_SHUF(u[m], u[m + 4], 4, 5, 6, 7, 12, 13, 14, 15);
-  }
+// Largest divisor of n that is at most m (tile widths that cover a row exactly).
+constexpr int LargestDivisor(int n, int m) {
+  for (int d = m < n ? m : n; d > 1; --d)
+    if (n % d == 0) return d;
+  return 1;
 }
-
-#else  // no AVX-512
-
-#if defined(__AVX__)
-constexpr int kLanes = 4;
-#else
-constexpr int kLanes = 2;
-#endif
-typedef double vn __attribute__((vector_size(8 * kLanes), __may_alias__));
-typedef double vnu __attribute__((vector_size(8 * kLanes), __may_alias__, aligned(8)));
-
-template <int W>
-struct VecW {  // W doubles as W / kLanes native vectors
-  static constexpr int P = W / kLanes;
-  vn p[P];
-  VecW& operator+=(const VecW& o) {
-    for (int i = 0; i < P; ++i) p[i] += o.p[i];
-    return *this;
-  }
-};
-template <int W>
-inline VecW<W> operator+(VecW<W> a, const VecW<W>& b) { return a += b; }
-template <int W>
-inline VecW<W> operator-(VecW<W> a, const VecW<W>& b) {
-  for (int i = 0; i < VecW<W>::P; ++i) a.p[i] -= b.p[i];
-  return a;
-}
-template <int W>
-inline VecW<W> operator*(VecW<W> a, const VecW<W>& b) {
-  for (int i = 0; i < VecW<W>::P; ++i) a.p[i] *= b.p[i];
-  return a;
-}
-template <int W>
-inline VecW<W> operator*(double s, VecW<W> a) {
-  for (int i = 0; i < VecW<W>::P; ++i) a.p[i] *= s;
-  return a;
-}
-template <int W>
-inline VecW<W> LoadW(const double* p) {
-  VecW<W> v;
-  for (int i = 0; i < VecW<W>::P; ++i) v.p[i] = *reinterpret_cast<const vnu*>(p + kLanes * i);
-  return v;
-}
-template <int W>
-inline void StoreW(double* p, const VecW<W>& v) {
-  for (int i = 0; i < VecW<W>::P; ++i) *reinterpret_cast<vnu*>(p + kLanes * i) = v.p[i];
-}
-typedef VecW<8> v8d;
-typedef VecW<4> v4d;
-inline v8d Load(const double* p) { return LoadW<8>(p); }
-inline void Store(double* p, const v8d& v) { StoreW<8>(p, v); }
-inline v8d LoadU(const double* p) { return LoadW<8>(p); }
-inline void StoreU(double* p, const v8d& v) { StoreW<8>(p, v); }
-inline v4d Load4U(const double* p) { return LoadW<4>(p); }
-inline void Store4U(double* p, const v4d& v) { StoreW<4>(p, v); }
-inline v8d Splat(double s) {
-  v8d v;
-  for (int i = 0; i < v8d::P; ++i)
-    for (int l = 0; l < kLanes; ++l) v.p[i][l] = s;
-  return v;
-}
-
-// kLanes x kLanes transpose of native vectors.
-inline void TransposeNative(vn r[kLanes]) {
-#if defined(__AVX__)
-#ifdef ALE_HAVE_SHUFFLEVECTOR
-#define ALE_SHUF4(a, b, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
-#else
-  typedef long long v4i __attribute__((vector_size(32)));
-#define ALE_SHUF4(a, b, ...) __builtin_shuffle(a, b, v4i{__VA_ARGS__})
-#endif
-  const vn t0 = ALE_SHUF4(r[0], r[1], 0, 4, 2, 6), t1 = ALE_SHUF4(r[0], r[1], 1, 5, 3, 7);
-  const vn t2 = ALE_SHUF4(r[2], r[3], 0, 4, 2, 6), t3 = ALE_SHUF4(r[2], r[3], 1, 5, 3, 7);
-  r[0] = ALE_SHUF4(t0, t2, 0, 1, 4, 5);
-  r[1] = ALE_SHUF4(t1, t3, 0, 1, 4, 5);
-  r[2] = ALE_SHUF4(t0, t2, 2, 3, 6, 7);
-  r[3] = ALE_SHUF4(t1, t3, 2, 3, 6, 7);
-#else
-#ifdef ALE_HAVE_SHUFFLEVECTOR
-#define ALE_SHUF2(a, b, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
-#else
-  typedef long long v2i __attribute__((vector_size(16)));
-#define ALE_SHUF2(a, b, ...) __builtin_shuffle(a, b, v2i{__VA_ARGS__})
-#endif
-  const vn t0 = ALE_SHUF2(r[0], r[1], 0, 2), t1 = ALE_SHUF2(r[0], r[1], 1, 3);
-  r[0] = t0;
-  r[1] = t1;
-#endif
-}
-// 8 x 8 transpose from kLanes x kLanes blocks.
-inline void Transpose8(v8d r[8]) {
-  constexpr int N = kLanes, P = 8 / kLanes;
-  v8d out[8];
-  for (int bi = 0; bi < P; ++bi)
-    for (int bj = 0; bj < P; ++bj) {
-      vn blk[N];
-      for (int t = 0; t < N; ++t) blk[t] = r[bi * N + t].p[bj];
-      TransposeNative(blk);
-      for (int t = 0; t < N; ++t) out[bj * N + t].p[bi] = blk[t];
-    }
-  for (int k = 0; k < 8; ++k) r[k] = out[k];
-}
-
-#endif  // AVX-512
 
 // ---------------------------------------------------------------------------------------------
 // 64-byte aligned buffer of doubles.
@@ -337,41 +191,54 @@ void PackedStrainGram(const double* eh, const double* edh, double beta, const do
   }
 }
 
-// Ĝ = 𝕂̂ x̂, block by block (column form: Ĝ^c = Σ_q x̂_q 𝕂̂^c[q][:], 𝕂̂^c symmetric).
-template <int NV>
+// Ĝ = 𝕂̂ x̂, block by block (column form: Ĝ^c = Σ_q x̂_q 𝕂̂^c[q][:], 𝕂̂^c symmetric), the NV
+// vectors of a block row in equal chunks of at most R − 2 accumulators (+ 1 broadcast, 1 load).
+template <int L, int R, int NV>
 inline void BlockMatVec(const double* Kc, const double* xc, double* gc) {
-  v8d acc[NV];
-  for (int v = 0; v < NV; ++v) acc[v] = Splat(0);
-  for (int q = 0; q < 8 * NV; ++q) {
-    const double xq = xc[q];
-    const double* r = Kc + 8 * NV * q;
-    for (int v = 0; v < NV; ++v) acc[v] += xq * Load(r + 8 * v);
+  using V = simd::Vec<L>;
+  constexpr int chunks = (NV + R - 3) / (R - 2), CV = NV / chunks;
+  static_assert(CV * chunks == NV, "BlockMatVec: unequal chunks");
+  for (int ch = 0; ch < chunks; ++ch) {
+    V acc[CV];
+    for (int v = 0; v < CV; ++v) acc[v] = Splat<L>(0);
+    for (int q = 0; q < L * NV; ++q) {
+      const double xq = xc[q];
+      const double* r = Kc + L * (NV * q + CV * ch);
+      for (int v = 0; v < CV; ++v) acc[v] += xq * Load<L>(r + L * v);
+    }
+    for (int v = 0; v < CV; ++v) StoreU<L>(gc + L * (CV * ch + v), acc[v]);
   }
-  for (int v = 0; v < NV; ++v) StoreU(gc + 8 * v, acc[v]);
 }
+template <int L, int R>
 void MatVec(const double* K, const double* x, double* G) {
-  BlockMatVec<10>(K, x, G);
+  BlockMatVec<L, R, 80 / L>(K, x, G);
   for (int c = 1; c < kBlocks; ++c)
-    BlockMatVec<8>(K + BlockStorageOffset(c), x + kBlockOffset[c], G + kBlockOffset[c]);
+    BlockMatVec<L, R, 64 / L>(K + BlockStorageOffset(c), x + kBlockOffset[c], G + kBlockOffset[c]);
 }
 
-// f = 2 ê Ĝ, back to nodal vectors: f_{4n+k} = Σ_χ Hd[n][χ] f̂_{4χ+k}.
+// f = 2 ê Ĝ, back to nodal vectors: f_{4n+k} = Σ_χ Hd[n][χ] f̂_{4χ+k}. The 32 columns in chunks
+// of CV vectors: 3CV accumulators + 3 broadcasts + 1 load ≤ R.
+template <int L, int R>
 void ForceFromG(const double* eh, const double* Gf, Vec96* f) {
+  using V = simd::Vec<L>;
+  constexpr int CV = LargestDivisor(32 / L, (R - 4) / 3);
   const Tables& t = T();
-  v8d acc[3][4];
-  for (int i = 0; i < 3; ++i)
-    for (int v = 0; v < 4; ++v) acc[i][v] = Splat(0);
-  for (int b = 0; b < 32; ++b) {
-    v8d g[4];
-    for (int v = 0; v < 4; ++v) g[v] = Load(Gf + 32 * b + 8 * v);
-    for (int i = 0; i < 3; ++i) {
-      const double s = 2.0 * eh[3 * b + i];
-      for (int v = 0; v < 4; ++v) acc[i][v] += s * g[v];
-    }
-  }
   alignas(64) double fa[3][32];
-  for (int i = 0; i < 3; ++i)
-    for (int v = 0; v < 4; ++v) Store(fa[i] + 8 * v, acc[i][v]);
+  for (int q0 = 0; q0 < 32; q0 += L * CV) {
+    V acc[3][CV];
+    for (int i = 0; i < 3; ++i)
+      for (int v = 0; v < CV; ++v) acc[i][v] = Splat<L>(0);
+    for (int b = 0; b < 32; ++b) {
+      V s[3];
+      for (int i = 0; i < 3; ++i) s[i] = Splat<L>(2.0 * eh[3 * b + i]);
+      for (int v = 0; v < CV; ++v) {
+        const V g = Load<L>(Gf + 32 * b + q0 + L * v);
+        for (int i = 0; i < 3; ++i) acc[i][v] += s[i] * g;
+      }
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int v = 0; v < CV; ++v) Store<L>(fa[i] + q0 + L * v, acc[i][v]);
+  }
   double* fp = f->data();
   for (int n = 0; n < 8; ++n)
     for (int k = 0; k < 4; ++k)
@@ -383,97 +250,104 @@ void ForceFromG(const double* eh, const double* Gf, Vec96* f) {
 }
 
 // Stage 1 for block c and the 8 hat functions a0 .. a0+7 (rows 3a+i, 24 in all), columns
-// q0 .. q0+8NV−1 of the block: yb[(3(a−a0)+i)][v] = Σ_m ê_{i,b_m} 𝕂̂^c[row(a,c,m)][q0+v].
-template <int NV>
+// q0 .. q0+L·NV−1 of the block: yb[(3(a−a0)+i)][v] = Σ_m ê_{i,b_m} 𝕂̂^c[row(a,c,m)][q0+v]
+// (3NV accumulators + 3 broadcasts + 1 load registers).
+template <int L, int NV>
 inline void Stage1Rows(const double* Kc, int nc, int c, int a0, int q0, const double* eh, double* yb, int ld) {
+  using V = simd::Vec<L>;
   const Tables& t = T();
   for (int a = a0; a < a0 + 8; ++a) {
-    v8d acc[3][NV];
+    V acc[3][NV];
     for (int i = 0; i < 3; ++i)
-      for (int v = 0; v < NV; ++v) acc[i][v] = Splat(0);
+      for (int v = 0; v < NV; ++v) acc[i][v] = Splat<L>(0);
     for (int m = 0; m < 4; ++m) {
       const double* r = Kc + static_cast<size_t>(t.row[a][c][m]) * nc + q0;
       const double* eb = eh + 3 * t.partner[a][c][m];
-      v8d k[NV];
-      for (int v = 0; v < NV; ++v) k[v] = Load(r + 8 * v);
-      for (int i = 0; i < 3; ++i) {
-        const double s = eb[i];
-        for (int v = 0; v < NV; ++v) acc[i][v] += s * k[v];
+      V s[3];
+      for (int i = 0; i < 3; ++i) s[i] = Splat<L>(eb[i]);
+      for (int v = 0; v < NV; ++v) {
+        const V k = Load<L>(r + L * v);
+        for (int i = 0; i < 3; ++i) acc[i][v] += s[i] * k;
       }
     }
     for (int i = 0; i < 3; ++i)
-      for (int v = 0; v < NV; ++v) Store(yb + (3 * (a - a0) + i) * ld + q0 + 8 * v, acc[i][v]);
+      for (int v = 0; v < NV; ++v) Store<L>(yb + (3 * (a - a0) + i) * ld + q0 + L * v, acc[i][v]);
   }
 }
 
-// Ŷ[g][96] for all 528 pairs: stage 1 per block and group of 8 hat functions, then 8 x 8
+// Stage 1 of one block (NC columns) and group of 8 hat functions, in column chunks.
+template <int L, int R, int NC>
+inline void Stage1Block(const double* Kc, int c, int a0, const double* eh, double* yb) {
+  constexpr int NV = LargestDivisor(NC / L, (R - 4) / 3);
+  for (int q0 = 0; q0 < NC; q0 += L * NV) Stage1Rows<L, NV>(Kc, NC, c, a0, q0, eh, yb, NC);
+}
+
+// Ŷ[g][96] for all 528 pairs: stage 1 per block and group of 8 hat functions, then L x L
 // transposes of the 24 x nc block into rows kBlockOffset[c] + q, columns 24·grp ...
+template <int L, int R>
 void Stage1(const double* K, const double* eh, double* yb, double* Y) {
+  using V = simd::Vec<L>;
   for (int c = 0; c < kBlocks; ++c) {
     const int nc = kBlockSize[c];
     const double* Kc = K + BlockStorageOffset(c);
     for (int grp = 0; grp < 4; ++grp) {
-      if (nc == 80) {
-        Stage1Rows<5>(Kc, nc, c, 8 * grp, 0, eh, yb, nc);
-        Stage1Rows<5>(Kc, nc, c, 8 * grp, 40, eh, yb, nc);
-      } else {  // two halves: 12 accumulators + 4 loads stay in registers (8 would spill)
-        Stage1Rows<4>(Kc, nc, c, 8 * grp, 0, eh, yb, nc);
-        Stage1Rows<4>(Kc, nc, c, 8 * grp, 32, eh, yb, nc);
-      }
-      v8d b[8];
-      for (int rb = 0; rb < 3; ++rb)
-        for (int vb = 0; vb < nc / 8; ++vb) {
-          for (int k = 0; k < 8; ++k) b[k] = Load(yb + (8 * rb + k) * nc + 8 * vb);
-          Transpose8(b);
-          for (int k = 0; k < 8; ++k) Store(Y + (kBlockOffset[c] + 8 * vb + k) * 96 + 24 * grp + 8 * rb, b[k]);
+      if (nc == 80)
+        Stage1Block<L, R, 80>(Kc, c, 8 * grp, eh, yb);
+      else
+        Stage1Block<L, R, 64>(Kc, c, 8 * grp, eh, yb);
+      V b[L];
+      for (int rb = 0; rb < 24 / L; ++rb)
+        for (int vb = 0; vb < nc / L; ++vb) {
+          for (int k = 0; k < L; ++k) b[k] = Load<L>(yb + (L * rb + k) * nc + L * vb);
+          simd::Transpose<L>(b);
+          for (int k = 0; k < L; ++k) Store<L>(Y + (kBlockOffset[c] + L * vb + k) * 96 + 24 * grp + L * rb, b[k]);
         }
     }
   }
 }
 
 // X[:, 3d+j] = Σ_e w(j,e) Ŷ[p(d,e)][:]   (X 96 x 96 column-major, w 3 x 32 column-major),
-// rows 8·v0 .. 8·v0+8N−1 of the three columns 3d .. 3d+2.
-template <int N>
+// rows L·v0 .. L·(v0+N)−1 of the three columns 3d .. 3d+2 (3N accumulators + 3 broadcasts + 1 load).
+template <int L, int N>
 inline void Stage2Chunk(const double* Y, const double* w, int d, int v0, double* X) {
+  using V = simd::Vec<L>;
   const Tables& t = T();
-  v8d acc[3][N];
+  V acc[3][N];
   for (int j = 0; j < 3; ++j)
-    for (int v = 0; v < N; ++v) acc[j][v] = Splat(0);
+    for (int v = 0; v < N; ++v) acc[j][v] = Splat<L>(0);
   for (int e = 0; e < 32; ++e) {
-    const double* y = Y + t.pidx[d][e] * 96 + 8 * v0;
-    v8d yv[N];
-    for (int v = 0; v < N; ++v) yv[v] = Load(y + 8 * v);
-    for (int j = 0; j < 3; ++j) {
-      const double wj = w[3 * e + j];
-      for (int v = 0; v < N; ++v) acc[j][v] += wj * yv[v];
+    const double* y = Y + t.pidx[d][e] * 96 + L * v0;
+    V wj[3];
+    for (int j = 0; j < 3; ++j) wj[j] = Splat<L>(w[3 * e + j]);
+    for (int v = 0; v < N; ++v) {
+      const V yv = Load<L>(y + L * v);
+      for (int j = 0; j < 3; ++j) acc[j][v] += wj[j] * yv;
     }
   }
   for (int j = 0; j < 3; ++j)
-    for (int v = 0; v < N; ++v) StoreU(X + (3 * d + j) * 96 + 8 * (v0 + v), acc[j][v]);
+    for (int v = 0; v < N; ++v) StoreU<L>(X + (3 * d + j) * 96 + L * (v0 + v), acc[j][v]);
 }
-// All of X, or (`lower`) only the 8-row tiles on or below the diagonal, the strictly upper
+// Vectors v .. 96/L − 1 of column group d: chunks of N, the remainder by the next smaller chunk.
+template <int L, int N>
+inline void Stage2Rows(const double* Y, const double* w, int d, int v, double* X) {
+  for (; 96 / L - v >= N; v += N) Stage2Chunk<L, N>(Y, w, d, v, X);
+  if constexpr (N > 1)
+    if (v < 96 / L) Stage2Rows<L, N - 1>(Y, w, d, v, X);
+}
+// All of X, or (`lower`) only the L-row tiles on or below the diagonal, the strictly upper
 // tiles then copied from the transposed lower ones (X symmetric up to round-off).
+template <int L, int R>
 void Stage2(const double* Y, const double* w, double* X, bool lower) {
-  for (int d = 0; d < 32; ++d) {
-    int v = lower ? (3 * d) / 8 : 0;
-    while (v < 12) {
-      switch (std::min(6, 12 - v)) {
-        case 6: Stage2Chunk<6>(Y, w, d, v, X); v += 6; break;
-        case 5: Stage2Chunk<5>(Y, w, d, v, X); v += 5; break;
-        case 4: Stage2Chunk<4>(Y, w, d, v, X); v += 4; break;
-        case 3: Stage2Chunk<3>(Y, w, d, v, X); v += 3; break;
-        case 2: Stage2Chunk<2>(Y, w, d, v, X); v += 2; break;
-        default: Stage2Chunk<1>(Y, w, d, v, X); v += 1; break;
-      }
-    }
-  }
+  using V = simd::Vec<L>;
+  constexpr int N = LargestDivisor(96 / L, (R - 4) / 3), NT = 96 / L;
+  for (int d = 0; d < 32; ++d) Stage2Rows<L, N>(Y, w, d, lower ? (3 * d) / L : 0, X);
   if (lower) {
-    v8d b[8];
-    for (int I = 0; I < 12; ++I)
-      for (int J = I + 1; J < 12; ++J) {
-        for (int k = 0; k < 8; ++k) b[k] = LoadU(X + (8 * I + k) * 96 + 8 * J);  // tile (J, I)
-        Transpose8(b);
-        for (int k = 0; k < 8; ++k) StoreU(X + (8 * J + k) * 96 + 8 * I, b[k]);  // tile (I, J)
+    V b[L];
+    for (int I = 0; I < NT; ++I)
+      for (int J = I + 1; J < NT; ++J) {
+        for (int k = 0; k < L; ++k) b[k] = LoadU<L>(X + (L * I + k) * 96 + L * J);  // tile (J, I)
+        simd::Transpose<L>(b);
+        for (int k = 0; k < L; ++k) StoreU<L>(X + (L * J + k) * 96 + L * I, b[k]);  // tile (I, J)
       }
   }
 }
@@ -510,47 +384,52 @@ inline void Butterfly8(V x[8]) {
       x[chi + h] = p - q;
     }
 }
-void HatToNodal(double* X, double* out, double s, bool symmetric) {
+// Block-row butterflies of rows o .. o+W−1 of the 12 in every block (χ), column c -> o_col.
+template <int W>
+inline void RowButterfly(const double* c, double* o, int off, double f) {
   const Tables& t = T();
-  // block columns (column 12χ + cc), 8 rows at a time, in place with the β -> n permutation
+  simd::Vec<W> x[8];
+  for (int chi = 0; chi < 8; ++chi) x[chi] = LoadU<W>(c + 12 * chi + off);
+  Butterfly8(x);
+  for (int beta = 0; beta < 8; ++beta) StoreU<W>(o + 12 * t.node_of_beta[beta] + off, f * x[beta]);
+}
+template <int L, int R>
+void HatToNodal(double* X, double* out, double s, bool symmetric) {
+  using V = simd::Vec<L>;
+  const Tables& t = T();
+  // block columns (column 12χ + cc), L rows at a time, in place with the β -> n permutation
   for (int cc = 0; cc < 12; ++cc)
-    for (int v = 0; v < 96; v += 8) {
-      v8d x[8];
-      for (int chi = 0; chi < 8; ++chi) x[chi] = Load(X + (12 * chi + cc) * 96 + v);
+    for (int v = 0; v < 96; v += L) {
+      V x[8];
+      for (int chi = 0; chi < 8; ++chi) x[chi] = Load<L>(X + (12 * chi + cc) * 96 + v);
       Butterfly8(x);
-      for (int beta = 0; beta < 8; ++beta) Store(X + (12 * t.node_of_beta[beta] + cc) * 96 + v, x[beta]);
+      for (int beta = 0; beta < 8; ++beta) Store<L>(X + (12 * t.node_of_beta[beta] + cc) * 96 + v, x[beta]);
     }
-  // block rows (rows 12χ .. 12χ+11 of every column) into out
+  // block rows (rows 12χ .. 12χ+11 of every column) into out: 12 = 8 + 4 with 8 lanes
   const double f = 0.125 * s;
   for (int col = 0; col < 96; ++col) {
     const double* c = X + col * 96;
     double* o = out + col * 96;
-    v8d x[8];
-    v4d y[8];
-    for (int chi = 0; chi < 8; ++chi) {
-      x[chi] = LoadU(c + 12 * chi);
-      y[chi] = Load4U(c + 12 * chi + 8);
-    }
-    Butterfly8(x);
-    Butterfly8(y);
-    for (int beta = 0; beta < 8; ++beta) {
-      double* d = o + 12 * t.node_of_beta[beta];
-      StoreU(d, f * x[beta]);
-      Store4U(d + 8, f * y[beta]);
+    if constexpr (12 % L == 0) {
+      for (int off = 0; off < 12; off += L) RowButterfly<L>(c, o, off, f);
+    } else {
+      RowButterfly<8>(c, o, 0, f);
+      RowButterfly<4>(c, o, 8, f);
     }
   }
   if (symmetric) {
-    v8d b[8];
-    for (int I = 0; I < 12; ++I)
-      for (int J = I + 1; J < 12; ++J) {
-        // lower tile (J, I): rows 8J.., columns 8I..; its column k at out + (8I+k)*96 + 8J
-        for (int k = 0; k < 8; ++k) b[k] = LoadU(out + (8 * I + k) * 96 + 8 * J);
-        Transpose8(b);
-        for (int k = 0; k < 8; ++k) StoreU(out + (8 * J + k) * 96 + 8 * I, b[k]);
+    constexpr int NT = 96 / L;
+    V b[L];
+    for (int I = 0; I < NT; ++I)
+      for (int J = I + 1; J < NT; ++J) {
+        // lower tile (J, I): rows LJ.., columns LI..; its column k at out + (LI+k)*96 + LJ
+        for (int k = 0; k < L; ++k) b[k] = LoadU<L>(out + (L * I + k) * 96 + L * J);
+        simd::Transpose<L>(b);
+        for (int k = 0; k < L; ++k) StoreU<L>(out + (L * J + k) * 96 + L * I, b[k]);
       }
-    for (int I = 0; I < 12; ++I)  // inside the diagonal tiles
-      for (int c = 8 * I + 1; c < 8 * I + 8; ++c)
-        for (int r = 8 * I; r < c; ++r) out[c * 96 + r] = out[r * 96 + c];
+    for (int I = 0; I < NT; ++I)  // inside the diagonal tiles
+      for (int c = L * I + 1; c < L * I + L; ++c)
+        for (int r = L * I; r < c; ++r) out[c * 96 + r] = out[r * 96 + c];
   }
 }
 
@@ -695,56 +574,51 @@ size_t InvariantElastic::MemoryBytes() const {
   return sizeof(*this) + sizeof(Impl) + impl_->K.n * sizeof(double);
 }
 
-void InvariantElastic::CalcForce(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f) const {
+namespace {
+
+template <int L, int R>
+void ForceKernel(const double* Kt, const double* gamma0, const Mat3x32& e, const Mat3x32* e_dot, double beta,
+                 Vec96* f) {
   alignas(64) double eh[96], edh[96], x[kNP], G[kNP];
   const bool damped = e_dot != nullptr && beta != 0.0;
   HatCentred(e, eh);
   if (damped) HatCentred(*e_dot, edh);
-  PackedStrainGram(eh, damped ? edh : nullptr, beta, impl_->gamma0, x);
-  MatVec(impl_->K.p, x, G);
+  PackedStrainGram(eh, damped ? edh : nullptr, beta, gamma0, x);
+  MatVec<L, R>(Kt, x, G);
   alignas(64) double Gf[32 * 32];
   FullG(G, Gf);
-  ForceFromG(eh, Gf, f);
+  ForceFromG<L, R>(eh, Gf, f);
 }
 
-double InvariantElastic::CalcEnergy(const Mat3x32& e) const {
-  alignas(64) double eh[96], x[kNP], G[kNP];
-  HatCentred(e, eh);
-  PackedStrainGram(eh, nullptr, 0.0, impl_->gamma0, x);
-  MatVec(impl_->K.p, x, G);
-  double U = 0.0;
-  for (int g = 0; g < kNP; ++g) U += x[g] * G[g];
-  return 0.5 * U;
-}
-
-void InvariantElastic::CalcForceAndTangent(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f, Mat96* K,
-                                           Mat96* R, const Mat3x32* de) const {
+template <int L, int R>
+void ForceAndTangentKernel(const double* Kt, const double* gamma0, const Mat3x32& e, const Mat3x32* e_dot,
+                           double beta, Vec96* f, Mat96* K, Mat96* R_out, const Mat3x32* de) {
   alignas(64) double eh[96], edh[96], x[kNP], G[kNP];
   const bool damped = e_dot != nullptr && beta != 0.0;
   HatCentred(e, eh);
   if (damped) HatCentred(*e_dot, edh);
-  PackedStrainGram(eh, damped ? edh : nullptr, beta, impl_->gamma0, x);
-  MatVec(impl_->K.p, x, G);
+  PackedStrainGram(eh, damped ? edh : nullptr, beta, gamma0, x);
+  MatVec<L, R>(Kt, x, G);
   alignas(64) double Gf[32 * 32];
   FullG(G, Gf);
-  if (f) ForceFromG(eh, Gf, f);
+  if (f) ForceFromG<L, R>(eh, Gf, f);
   if (!K) {
-    if (R) R->setZero();
+    if (R_out) R_out->setZero();
     return;
   }
   Scratch& s = GetScratch();
   alignas(64) double w[96];
   double* X = s.x.p;
-  Stage1(impl_->K.p, eh, s.yblk.p, s.y.p);
-  if (damped && R) {
+  Stage1<L, R>(Kt, eh, s.yblk.p, s.y.p);
+  if (damped && R_out) {
     for (int k = 0; k < 96; ++k) w[k] = 4.0 * eh[k];
-    Stage2(s.y.p, w, X, true);  // T̂(e, e); R = β T(e, e)
-    HatToNodal(X, R->data(), beta, true);
-  } else if (R) {
-    R->setZero();
+    Stage2<L, R>(s.y.p, w, X, true);  // T̂(e, e); R = β T(e, e)
+    HatToNodal<L, R>(X, R_out->data(), beta, true);
+  } else if (R_out) {
+    R_out->setZero();
   }
   for (int k = 0; k < 96; ++k) w[k] = 4.0 * (damped ? eh[k] + beta * edh[k] : eh[k]);
-  Stage2(s.y.p, w, X, !damped);  // T̂(e, u), u = e + βė (u = e undamped: symmetric)
+  Stage2<L, R>(s.y.p, w, X, !damped);  // T̂(e, u), u = e + βė (u = e undamped: symmetric)
   if (de) {
     // G* = G − 𝕂 : (d̂ᵀd̂): the hat transform is orthogonal (Hd) and centring is linear, so
     // the Gram matrix of the hat-transformed increment is the hat transform of deᵀde.
@@ -752,12 +626,56 @@ void InvariantElastic::CalcForceAndTangent(const Mat3x32& e, const Mat3x32* e_do
     HatCentred(*de, dh);
     static const double kNoReference[kNP] = {};
     PackedStrainGram(dh, nullptr, 0.0, kNoReference, xd);
-    MatVec(impl_->K.p, xd, Gd);
+    MatVec<L, R>(Kt, xd, Gd);
     for (int g = 0; g < kNP; ++g) G[g] -= Gd[g];
     FullG(G, Gf);
   }
   AddGeometric(Gf, X);
-  HatToNodal(X, K->data(), 1.0, !damped);
+  HatToNodal<L, R>(X, K->data(), 1.0, !damped);
+}
+
+}  // namespace
+
+namespace detail {
+
+void KernelAccess::InvariantForce(const InvariantElastic& inv, const Mat3x32& e, const Mat3x32* e_dot, double beta,
+                                  Vec96* f, KernelShape shape) {
+  const auto& I = *inv.impl_;
+  if (shape == KernelShape::kAvx512)
+    ForceKernel<8, 32>(I.K.p, I.gamma0, e, e_dot, beta, f);
+  else
+    ForceKernel<simd::kLanes, simd::kRegisters>(I.K.p, I.gamma0, e, e_dot, beta, f);
+}
+
+void KernelAccess::InvariantForceAndTangent(const InvariantElastic& inv, const Mat3x32& e, const Mat3x32* e_dot,
+                                            double beta, Vec96* f, Mat96* K, Mat96* R, const Mat3x32* de,
+                                            KernelShape shape) {
+  const auto& I = *inv.impl_;
+  if (shape == KernelShape::kAvx512)
+    ForceAndTangentKernel<8, 32>(I.K.p, I.gamma0, e, e_dot, beta, f, K, R, de);
+  else
+    ForceAndTangentKernel<simd::kLanes, simd::kRegisters>(I.K.p, I.gamma0, e, e_dot, beta, f, K, R, de);
+}
+
+}  // namespace detail
+
+void InvariantElastic::CalcForce(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f) const {
+  detail::KernelAccess::InvariantForce(*this, e, e_dot, beta, f, detail::KernelShape::kNative);
+}
+
+double InvariantElastic::CalcEnergy(const Mat3x32& e) const {
+  alignas(64) double eh[96], x[kNP], G[kNP];
+  HatCentred(e, eh);
+  PackedStrainGram(eh, nullptr, 0.0, impl_->gamma0, x);
+  MatVec<simd::kLanes, simd::kRegisters>(impl_->K.p, x, G);
+  double U = 0.0;
+  for (int g = 0; g < kNP; ++g) U += x[g] * G[g];
+  return 0.5 * U;
+}
+
+void InvariantElastic::CalcForceAndTangent(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f, Mat96* K,
+                                           Mat96* R, const Mat3x32* de) const {
+  detail::KernelAccess::InvariantForceAndTangent(*this, e, e_dot, beta, f, K, R, de, detail::KernelShape::kNative);
 }
 
 }  // namespace ale

@@ -45,6 +45,9 @@ struct ElementOptions {
 };
 
 class InvariantElastic;  // invariant_elastic.hpp
+namespace detail {
+struct KernelAccess;  // the elastic kernels (plugin/src/element_kernels.hpp)
+}
 
 /// Geometry of one element length c, computed once (seed: "time-invariant").
 class FixedLengthTables {
@@ -66,6 +69,7 @@ class FixedLengthTables {
 
  private:
   friend class SolidElement;
+  friend struct detail::KernelAccess;
   double c_ = 0.0;
   int num_points_ = 0;
   Eigen::MatrixXd D_;

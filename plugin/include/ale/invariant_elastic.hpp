@@ -32,6 +32,9 @@
 #include "ale/types.hpp"
 
 namespace ale {
+namespace detail {
+struct KernelAccess;  // the elastic kernels (plugin/src/element_kernels.hpp)
+}
 
 class InvariantElastic {
  public:
@@ -90,6 +93,7 @@ class InvariantElastic {
   double TensorEntry(int p, int q) const;
 
  private:
+  friend struct detail::KernelAccess;
   struct Impl;
   double a_, b_, c_, lambda_, mu_;
   int points_;
