@@ -93,11 +93,11 @@ struct AlignedBuffer {
   }
 };
 
-// Per-thread scratch of the tangent (allocated on the first call on a thread): Ŷ[q][96], the
-// 24 x 80 stage-1 block and the 96 x 96 hat-space tangent (≈ 0.49 MB).
+// Per-thread scratch of the tangent (allocated on the first call on a thread): Ŷ (up to 528 x 96),
+// the 24 x 80 stage-1 block and the two 96 x 96 hat-space matrices of K and R (≈ 0.56 MB).
 struct Scratch {
-  AlignedBuffer y, yblk, x;
-  Scratch() : y(static_cast<size_t>(kNP) * 96), yblk(24 * 80), x(96 * 96) {}
+  AlignedBuffer y, yblk, x, xr;
+  Scratch() : y(static_cast<size_t>(kNP) * 96), yblk(24 * 80), x(96 * 96), xr(96 * 96) {}
 };
 Scratch& GetScratch() {
   thread_local Scratch s;
@@ -282,15 +282,23 @@ inline void Stage1Block(const double* Kc, int c, int a0, const double* eh, doubl
   for (int q0 = 0; q0 < NC; q0 += L * NV) Stage1Rows<L, NV>(Kc, NC, c, a0, q0, eh, yb, NC);
 }
 
-// Ŷ[g][96] for all 528 pairs: stage 1 per block and group of 8 hat functions, then L x L
-// transposes of the 24 x nc block into rows kBlockOffset[c] + q, columns 24·grp ...
+// Stages 1 and 2 run in slabs of G groups of 8 hat functions: the slab's 24G columns of Ŷ (528
+// rows, leading dimension 24G) feed rows 24·g0 .. 24·(g0+G)−1 of X. With G = 4 Ŷ is formed whole
+// (405 KB); with G = 1 a slab (101 KB) stays in a 512 KB L2 cache next to 𝕂̂ (281 KB) and X. The
+// AVX-512 cores this targets have ≥ 1 MB of L2, the AVX2 ones (Zen 2/3) 512 KB: the ISA decides.
+template <int R>
+constexpr int kSlabGroups = R >= 32 ? 4 : 1;
+
+// Ŷ[g][24(grp − g0) ..] for all 528 pairs and the groups g0 .. g0+G−1: stage 1 per block and group,
+// then L x L transposes of the 24 x nc block into rows kBlockOffset[c] + q.
 template <int L, int R>
-void Stage1(const double* K, const double* eh, double* yb, double* Y) {
+void Stage1(const double* K, const double* eh, int g0, double* yb, double* Y) {
   using V = simd::Vec<L>;
+  constexpr int G = kSlabGroups<R>, ld = 24 * G;
   for (int c = 0; c < kBlocks; ++c) {
     const int nc = kBlockSize[c];
     const double* Kc = K + BlockStorageOffset(c);
-    for (int grp = 0; grp < 4; ++grp) {
+    for (int grp = g0; grp < g0 + G; ++grp) {
       if (nc == 80)
         Stage1Block<L, R, 80>(Kc, c, 8 * grp, eh, yb);
       else
@@ -300,23 +308,25 @@ void Stage1(const double* K, const double* eh, double* yb, double* Y) {
         for (int vb = 0; vb < nc / L; ++vb) {
           for (int k = 0; k < L; ++k) b[k] = Load<L>(yb + (L * rb + k) * nc + L * vb);
           simd::Transpose<L>(b);
-          for (int k = 0; k < L; ++k) Store<L>(Y + (kBlockOffset[c] + L * vb + k) * 96 + 24 * grp + L * rb, b[k]);
+          for (int k = 0; k < L; ++k)
+            Store<L>(Y + (kBlockOffset[c] + L * vb + k) * ld + 24 * (grp - g0) + L * rb, b[k]);
         }
     }
   }
 }
 
 // X[:, 3d+j] = Σ_e w(j,e) Ŷ[p(d,e)][:]   (X 96 x 96 column-major, w 3 x 32 column-major),
-// rows L·v0 .. L·(v0+N)−1 of the three columns 3d .. 3d+2 (3N accumulators + 3 broadcasts + 1 load).
-template <int L, int N>
-inline void Stage2Chunk(const double* Y, const double* w, int d, int v0, double* X) {
+// rows L·v0 .. L·(v0+N)−1 of the three columns 3d .. 3d+2 (3N accumulators + 3 broadcasts + 1
+// load); Y is the slab of rows 24·g0 ..
+template <int L, int R, int N>
+inline void Stage2Chunk(const double* Y, int g0, const double* w, int d, int v0, double* X) {
   using V = simd::Vec<L>;
   const Tables& t = T();
   V acc[3][N];
   for (int j = 0; j < 3; ++j)
     for (int v = 0; v < N; ++v) acc[j][v] = Splat<L>(0);
   for (int e = 0; e < 32; ++e) {
-    const double* y = Y + t.pidx[d][e] * 96 + L * v0;
+    const double* y = Y + t.pidx[d][e] * (24 * kSlabGroups<R>) + L * v0 - 24 * g0;
     V wj[3];
     for (int j = 0; j < 3; ++j) wj[j] = Splat<L>(w[3 * e + j]);
     for (int v = 0; v < N; ++v) {
@@ -327,29 +337,35 @@ inline void Stage2Chunk(const double* Y, const double* w, int d, int v0, double*
   for (int j = 0; j < 3; ++j)
     for (int v = 0; v < N; ++v) StoreU<L>(X + (3 * d + j) * 96 + L * (v0 + v), acc[j][v]);
 }
-// Vectors v .. 96/L − 1 of column group d: chunks of N, the remainder by the next smaller chunk.
-template <int L, int N>
-inline void Stage2Rows(const double* Y, const double* w, int d, int v, double* X) {
-  for (; 96 / L - v >= N; v += N) Stage2Chunk<L, N>(Y, w, d, v, X);
+// Vectors v .. vend − 1 of column group d: chunks of N, the remainder by the next smaller chunk.
+template <int L, int R, int N>
+inline void Stage2Rows(const double* Y, int g0, const double* w, int d, int v, int vend, double* X) {
+  for (; vend - v >= N; v += N) Stage2Chunk<L, R, N>(Y, g0, w, d, v, X);
   if constexpr (N > 1)
-    if (v < 96 / L) Stage2Rows<L, N - 1>(Y, w, d, v, X);
+    if (v < vend) Stage2Rows<L, R, N - 1>(Y, g0, w, d, v, vend, X);
 }
-// All of X, or (`lower`) only the L-row tiles on or below the diagonal, the strictly upper
-// tiles then copied from the transposed lower ones (X symmetric up to round-off).
+// The slab's rows of X: all, or (`lower`) only the L-row tiles on or below the diagonal
+// (MirrorLowerTiles completes X once every slab is done).
 template <int L, int R>
-void Stage2(const double* Y, const double* w, double* X, bool lower) {
-  using V = simd::Vec<L>;
-  constexpr int N = LargestDivisor(96 / L, (R - 4) / 3), NT = 96 / L;
-  for (int d = 0; d < 32; ++d) Stage2Rows<L, N>(Y, w, d, lower ? (3 * d) / L : 0, X);
-  if (lower) {
-    V b[L];
-    for (int I = 0; I < NT; ++I)
-      for (int J = I + 1; J < NT; ++J) {
-        for (int k = 0; k < L; ++k) b[k] = LoadU<L>(X + (L * I + k) * 96 + L * J);  // tile (J, I)
-        simd::Transpose<L>(b);
-        for (int k = 0; k < L; ++k) StoreU<L>(X + (L * J + k) * 96 + L * I, b[k]);  // tile (I, J)
-      }
+void Stage2(const double* Y, int g0, const double* w, double* X, bool lower) {
+  constexpr int rows = 24 * kSlabGroups<R> / L, N = LargestDivisor(rows, (R - 4) / 3);
+  const int vbeg = 24 * g0 / L, vend = vbeg + rows;
+  for (int d = 0; d < 32; ++d) {
+    const int v = lower ? std::max(vbeg, (3 * d) / L) : vbeg;
+    if (v < vend) Stage2Rows<L, R, N>(Y, g0, w, d, v, vend, X);
   }
+}
+// Strictly upper L x L tiles of X (96 x 96) from the transposed lower ones (X symmetric up to round-off).
+template <int L>
+void MirrorLowerTiles(double* X) {
+  constexpr int NT = 96 / L;
+  simd::Vec<L> b[L];
+  for (int I = 0; I < NT; ++I)
+    for (int J = I + 1; J < NT; ++J) {
+      for (int k = 0; k < L; ++k) b[k] = LoadU<L>(X + (L * I + k) * 96 + L * J);  // tile (J, I)
+      simd::Transpose<L>(b);
+      for (int k = 0; k < L; ++k) StoreU<L>(X + (L * J + k) * 96 + L * I, b[k]);  // tile (I, J)
+    }
 }
 
 // Ĝ as a full symmetric 32 x 32 matrix (row-major, 64-aligned rows).
@@ -607,18 +623,26 @@ void ForceAndTangentKernel(const double* Kt, const double* gamma0, const Mat3x32
     return;
   }
   Scratch& s = GetScratch();
-  alignas(64) double w[96];
-  double* X = s.x.p;
-  Stage1<L, R>(Kt, eh, s.yblk.p, s.y.p);
-  if (damped && R_out) {
-    for (int k = 0; k < 96; ++k) w[k] = 4.0 * eh[k];
-    Stage2<L, R>(s.y.p, w, X, true);  // T̂(e, e); R = β T(e, e)
-    HatToNodal<L, R>(X, R_out->data(), beta, true);
+  alignas(64) double wK[96], wR[96];
+  const bool want_R = damped && R_out;
+  for (int k = 0; k < 96; ++k) {
+    wR[k] = 4.0 * eh[k];
+    wK[k] = 4.0 * (damped ? eh[k] + beta * edh[k] : eh[k]);
+  }
+  // T̂(e, u), u = e + βė (u = e undamped: symmetric) into x; with R also T̂(e, e) into xr
+  for (int g0 = 0; g0 < 4; g0 += kSlabGroups<R>) {
+    Stage1<L, R>(Kt, eh, g0, s.yblk.p, s.y.p);
+    if (want_R) Stage2<L, R>(s.y.p, g0, wR, s.xr.p, true);
+    Stage2<L, R>(s.y.p, g0, wK, s.x.p, !damped);
+  }
+  if (want_R) {
+    MirrorLowerTiles<L>(s.xr.p);
+    HatToNodal<L, R>(s.xr.p, R_out->data(), beta, true);  // R = β T(e, e)
   } else if (R_out) {
     R_out->setZero();
   }
-  for (int k = 0; k < 96; ++k) w[k] = 4.0 * (damped ? eh[k] + beta * edh[k] : eh[k]);
-  Stage2<L, R>(s.y.p, w, X, !damped);  // T̂(e, u), u = e + βė (u = e undamped: symmetric)
+  double* X = s.x.p;
+  if (!damped) MirrorLowerTiles<L>(X);
   if (de) {
     // G* = G − 𝕂 : (d̂ᵀd̂): the hat transform is orthogonal (Hd) and centring is linear, so
     // the Gram matrix of the hat-transformed increment is the hat transform of deᵀde.

@@ -124,10 +124,15 @@ inline void StoreU(double* p, const Vec<W>& v) {
 }
 template <int W>
 inline Vec<W> Splat(double s) {
-  if constexpr (W <= kLanes) {
-    Vec<W> v{};
-    for (int l = 0; l < W; ++l) v[l] = s;
-    return v;
+  // (an initializer list: GCC turns it into one broadcast, lane-by-lane assignment into two shuffles)
+  if constexpr (W == 1) {
+    return Vec<W>{s};
+  } else if constexpr (W == 2) {
+    return Vec<W>{s, s};
+  } else if constexpr (W == 4) {
+    return Vec<W>{s, s, s, s};
+  } else if constexpr (W == 8) {
+    return Vec<W>{s, s, s, s, s, s, s, s};
   } else {
     Vec<W> v;
     for (int i = 0; i < Vec<W>::P; ++i) v.p[i] = Splat<kLanes>(s);
