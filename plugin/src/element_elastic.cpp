@@ -95,14 +95,17 @@ constexpr int kSymIndex[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};  // (i, j) ->
 // ---------------------------------------------------------------------------------------------
 // Register-tiled kernels on L-wide double vectors (simd::Vec<L>) for R vector registers.
 
-// C(0:L·MV, 0:NR) = Σ_k A(0:L·MV, k) B(c, k): A column-major (leading dimension lda), B(c, k) at
-// B[c·bsc + k·bsk], C column-major (ldc). MV·NR accumulators + MV loads + 1 broadcast registers.
+// C(0:L·MV, 0:NR) (+)= Σ_k A(0:L·MV, k) B(c, k): A column-major (leading dimension lda), B(c, k) at
+// B[c·bsc + k·bsk], C column-major (ldc), added to C with `acc`. MV·NR accumulators + MV loads +
+// 1 broadcast registers.
 template <int L, int MV, int NR>
-inline void TileABt(const double* A, int lda, const double* B, int bsc, int bsk, int K, double* C, int ldc) {
+inline void TileABt(const double* A, int lda, const double* B, int bsc, int bsk, int K, double* C, int ldc,
+                    bool add) {
   using V = simd::Vec<L>;
   V acc[NR][MV];
   for (int c = 0; c < NR; ++c)
-    for (int v = 0; v < MV; ++v) acc[c][v] = Splat<L>(0.0);
+    for (int v = 0; v < MV; ++v)
+      acc[c][v] = add ? LoadU<L>(C + static_cast<std::ptrdiff_t>(c) * ldc + L * v) : Splat<L>(0.0);
   for (int k = 0; k < K; ++k) {
     V a[MV];
     for (int v = 0; v < MV; ++v) a[v] = LoadU<L>(A + static_cast<std::ptrdiff_t>(k) * lda + L * v);
@@ -119,10 +122,11 @@ inline void TileABt(const double* A, int lda, const double* B, int bsc, int bsk,
 // Rows r .. M−1 (M − r a multiple of L) of one NR-column block of C = A Bᵀ (arguments as TileABt,
 // A and C at row 0): tiles of MV vectors, the remainder by the next smaller tile height.
 template <int L, int MV, int NR>
-void ColumnBlock(const double* A, int lda, const double* B, int bsc, int bsk, int K, double* C, int ldc, int r, int M) {
-  for (; M - r >= L * MV; r += L * MV) TileABt<L, MV, NR>(A + r, lda, B, bsc, bsk, K, C + r, ldc);
+void ColumnBlock(const double* A, int lda, const double* B, int bsc, int bsk, int K, double* C, int ldc, int r, int M,
+                 bool add = false) {
+  for (; M - r >= L * MV; r += L * MV) TileABt<L, MV, NR>(A + r, lda, B, bsc, bsk, K, C + r, ldc, add);
   if constexpr (MV > 1)
-    if (r < M) ColumnBlock<L, MV - 1, NR>(A, lda, B, bsc, bsk, K, C, ldc, r, M);
+    if (r < M) ColumnBlock<L, MV - 1, NR>(A, lda, B, bsc, bsk, K, C, ldc, r, M, add);
 }
 
 // Tile of the square products: NR = R/4 columns, MV = (R − 1)/(NR + 1) row vectors (AVX-512:
@@ -134,12 +138,18 @@ struct SquareTile {
 };
 
 // C = A Bᵀ (n x n, n a multiple of NR) for A (lda) and B (ldb) n x K column-major. With `sym`
-// (C symmetric) only the column blocks' rows from the diagonal down, then the upper triangle mirrored.
+// (C symmetric) only the column blocks' rows from the diagonal down, then the upper triangle
+// mirrored. K in panels whose A and B columns fit in 24 KB (L1): every tile re-reads the panel.
 template <int L, int R>
 void ProductABt(const double* A, int lda, const double* B, int ldb, int K, double* C, int n, bool sym) {
   constexpr int NR = SquareTile<L, R>::NR, MV = SquareTile<L, R>::MV;
-  for (int c0 = 0; c0 < n; c0 += NR)
-    ColumnBlock<L, MV, NR>(A, lda, B + c0, 1, ldb, K, C + static_cast<std::ptrdiff_t>(n) * c0, n, sym ? c0 : 0, n);
+  const int kc = std::max(8, 24 * 1024 / (8 * (A == B ? n : 2 * n)));
+  for (int k0 = 0; k0 < K; k0 += kc) {
+    const std::ptrdiff_t a0 = static_cast<std::ptrdiff_t>(k0) * lda, b0 = static_cast<std::ptrdiff_t>(k0) * ldb;
+    for (int c0 = 0; c0 < n; c0 += NR)
+      ColumnBlock<L, MV, NR>(A + a0, lda, B + b0 + c0, 1, ldb, std::min(kc, K - k0),
+                             C + static_cast<std::ptrdiff_t>(n) * c0, n, sym ? c0 : 0, n, k0 > 0);
+  }
   if (sym)
     for (int c = 0; c < n; ++c)
       for (int r = 0; r < c; ++r) C[n * c + r] = C[n * r + c];

@@ -175,18 +175,33 @@ inline void HatCentred(const Mat3x32& e, double* out) {
     }
 }
 
-// x̂ = packed (Γ̂ − Γ̂0) + β Γ̂̇, off-diagonals doubled (global pair order).
+// x̂ = packed (Γ̂ − Γ̂0) + β Γ̂̇, off-diagonals doubled (global pair order). The full 32 x 32
+// Γ̂ + βΓ̂̇ = Σ_i (ê_i + βė̂_i) ⊗ ê_i + β ê_i ⊗ ė̂_i first, vectorised over its columns, then
+// packed (row pa ≥ column pb of every pair).
+template <int L>
 void PackedStrainGram(const double* eh, const double* edh, double beta, const double* gamma0, double* x) {
+  using V = simd::Vec<L>;
   const Tables& t = T();
-  for (int g = 0; g < kNP; ++g) {
-    const double* ea = eh + 3 * t.pa[g];
-    const double* eb = eh + 3 * t.pb[g];
-    double v = ea[0] * eb[0] + ea[1] * eb[1] + ea[2] * eb[2] - gamma0[g];
-    if (edh) {
-      const double* da = edh + 3 * t.pa[g];
-      const double* db = edh + 3 * t.pb[g];
-      v += beta * (da[0] * eb[0] + da[1] * eb[1] + da[2] * eb[2] + ea[0] * db[0] + ea[1] * db[1] + ea[2] * db[2]);
+  alignas(64) double et[3][32], dt[3][32], gf[32 * 32];
+  for (int b = 0; b < 32; ++b)
+    for (int i = 0; i < 3; ++i) {
+      et[i][b] = eh[3 * b + i];
+      dt[i][b] = edh ? edh[3 * b + i] : 0.0;
     }
+  for (int a = 0; a < 32; ++a) {
+    V u[3], s[3];
+    for (int i = 0; i < 3; ++i) {
+      u[i] = Splat<L>(edh ? eh[3 * a + i] + beta * edh[3 * a + i] : eh[3 * a + i]);
+      s[i] = Splat<L>(beta * eh[3 * a + i]);
+    }
+    for (int b = 0; b < 32; b += L) {
+      V v = u[0] * Load<L>(et[0] + b) + u[1] * Load<L>(et[1] + b) + u[2] * Load<L>(et[2] + b);
+      if (edh) v += s[0] * Load<L>(dt[0] + b) + s[1] * Load<L>(dt[1] + b) + s[2] * Load<L>(dt[2] + b);
+      Store<L>(gf + 32 * a + b, v);
+    }
+  }
+  for (int g = 0; g < kNP; ++g) {
+    const double v = gf[32 * t.pa[g] + t.pb[g]] - gamma0[g];
     x[g] = t.pa[g] == t.pb[g] ? v : 2.0 * v;
   }
 }
@@ -599,7 +614,7 @@ void ForceKernel(const double* Kt, const double* gamma0, const Mat3x32& e, const
   const bool damped = e_dot != nullptr && beta != 0.0;
   HatCentred(e, eh);
   if (damped) HatCentred(*e_dot, edh);
-  PackedStrainGram(eh, damped ? edh : nullptr, beta, gamma0, x);
+  PackedStrainGram<L>(eh, damped ? edh : nullptr, beta, gamma0, x);
   MatVec<L, R>(Kt, x, G);
   alignas(64) double Gf[32 * 32];
   FullG(G, Gf);
@@ -613,7 +628,7 @@ void ForceAndTangentKernel(const double* Kt, const double* gamma0, const Mat3x32
   const bool damped = e_dot != nullptr && beta != 0.0;
   HatCentred(e, eh);
   if (damped) HatCentred(*e_dot, edh);
-  PackedStrainGram(eh, damped ? edh : nullptr, beta, gamma0, x);
+  PackedStrainGram<L>(eh, damped ? edh : nullptr, beta, gamma0, x);
   MatVec<L, R>(Kt, x, G);
   alignas(64) double Gf[32 * 32];
   FullG(G, Gf);
@@ -649,7 +664,7 @@ void ForceAndTangentKernel(const double* Kt, const double* gamma0, const Mat3x32
     alignas(64) double dh[96], xd[kNP], Gd[kNP];
     HatCentred(*de, dh);
     static const double kNoReference[kNP] = {};
-    PackedStrainGram(dh, nullptr, 0.0, kNoReference, xd);
+    PackedStrainGram<L>(dh, nullptr, 0.0, kNoReference, xd);
     MatVec<L, R>(Kt, xd, Gd);
     for (int g = 0; g < kNP; ++g) G[g] -= Gd[g];
     FullG(G, Gf);
@@ -690,7 +705,7 @@ void InvariantElastic::CalcForce(const Mat3x32& e, const Mat3x32* e_dot, double 
 double InvariantElastic::CalcEnergy(const Mat3x32& e) const {
   alignas(64) double eh[96], x[kNP], G[kNP];
   HatCentred(e, eh);
-  PackedStrainGram(eh, nullptr, 0.0, impl_->gamma0, x);
+  PackedStrainGram<simd::kLanes>(eh, nullptr, 0.0, impl_->gamma0, x);
   MatVec<simd::kLanes, simd::kRegisters>(impl_->K.p, x, G);
   double U = 0.0;
   for (int g = 0; g < kNP; ++g) U += x[g] * G[g];
