@@ -150,9 +150,7 @@ void ProductABt(const double* A, int lda, const double* B, int ldb, int K, doubl
       ColumnBlock<L, MV, NR>(A + a0, lda, B + b0 + c0, 1, ldb, std::min(kc, K - k0),
                              C + static_cast<std::ptrdiff_t>(n) * c0, n, sym ? c0 : 0, n, k0 > 0);
   }
-  if (sym)
-    for (int c = 0; c < n; ++c)
-      for (int r = 0; r < c; ++r) C[n * c + r] = C[n * r + c];
+  if (sym) simd::MirrorLowerTiles<L>(C, n, true);
 }
 
 // QC(:, 0:N) = Q W(:, 0:N) for Q 528 x np and W npad x N (column-major, ld ldw): tiles of 2 row
@@ -165,16 +163,16 @@ void PairColumns(const double* Q, int np, const double* W, int ldw, double* QC) 
 }
 
 // QU_s = unpacked Σ_g Q_g W_g(s) for the NS columns s of W: the packed product (528 x NS) into QC,
-// then each column spread over a full symmetric 32 x 32 matrix QU_s.
+// then each column spread over a full symmetric 32 x 32 matrix QU_s (packed row a = column a of
+// QU_s down to the diagonal, then mirrored).
 template <int L, int R, int NS>
 void PairProducts(const TablesView& t, const Eigen::MatrixXd& W, Eigen::MatrixXd* QC, Eigen::MatrixXd* QU) {
   PairColumns<L, R, NS>(t.Q, t.np, W.data(), static_cast<int>(W.rows()), QC->data());
   for (int s = 0; s < NS; ++s) {
     double* U = QU->data() + 1024 * s;
     const double* qc = QC->data() + 528 * s;
-    int row = 0;
-    for (int a = 0; a < 32; ++a)
-      for (int b = 0; b <= a; ++b, ++row) U[32 * b + a] = U[32 * a + b] = qc[row];
+    for (int a = 0; a < 32; ++a) std::copy(qc + a * (a + 1) / 2, qc + a * (a + 1) / 2 + a + 1, U + 32 * a);
+    simd::MirrorUpperTiles<L>(U, 32);
   }
 }
 
@@ -349,8 +347,7 @@ void QuadratureForceAndTangent(const TablesView& t, const double* weights, const
   if (e_dot) {
     // Σ w vec(G)vec(Ġ)ᵀ and its transpose
     ProductABt<L, R>(ws.X.data(), 96, ws.Xd.data(), 96, np, ws.Td.data(), 96, false);
-    for (int c = 0; c < 96; ++c)
-      for (int r = 0; r < 96; ++r) ws.TdT(c, r) = ws.Td(r, c);
+    simd::TransposeMatrix<L>(ws.Td.data(), ws.TdT.data(), 96);
     PairProducts<L, R, 9>(t, ws.Cwd, &ws.QCd, &ws.QUd);
   }
   // K(3a+i, 3b+j) = Km + δ_ij Kg(a,b) [+ viscous part], R = β Km, with the material part

@@ -360,7 +360,7 @@ inline void Stage2Rows(const double* Y, int g0, const double* w, int d, int v, i
     if (v < vend) Stage2Rows<L, R, N - 1>(Y, g0, w, d, v, vend, X);
 }
 // The slab's rows of X: all, or (`lower`) only the L-row tiles on or below the diagonal
-// (MirrorLowerTiles completes X once every slab is done).
+// (simd::MirrorLowerTiles completes X once every slab is done).
 template <int L, int R>
 void Stage2(const double* Y, int g0, const double* w, double* X, bool lower) {
   constexpr int rows = 24 * kSlabGroups<R> / L, N = LargestDivisor(rows, (R - 4) / 3);
@@ -370,19 +370,6 @@ void Stage2(const double* Y, int g0, const double* w, double* X, bool lower) {
     if (v < vend) Stage2Rows<L, R, N>(Y, g0, w, d, v, vend, X);
   }
 }
-// Strictly upper L x L tiles of X (96 x 96) from the transposed lower ones (X symmetric up to round-off).
-template <int L>
-void MirrorLowerTiles(double* X) {
-  constexpr int NT = 96 / L;
-  simd::Vec<L> b[L];
-  for (int I = 0; I < NT; ++I)
-    for (int J = I + 1; J < NT; ++J) {
-      for (int k = 0; k < L; ++k) b[k] = LoadU<L>(X + (L * I + k) * 96 + L * J);  // tile (J, I)
-      simd::Transpose<L>(b);
-      for (int k = 0; k < L; ++k) StoreU<L>(X + (L * J + k) * 96 + L * I, b[k]);  // tile (I, J)
-    }
-}
-
 // Ĝ as a full symmetric 32 x 32 matrix (row-major, 64-aligned rows).
 void FullG(const double* G, double* Gf) {
   const Tables& t = T();
@@ -448,20 +435,7 @@ void HatToNodal(double* X, double* out, double s, bool symmetric) {
       RowButterfly<4>(c, o, 8, f);
     }
   }
-  if (symmetric) {
-    constexpr int NT = 96 / L;
-    V b[L];
-    for (int I = 0; I < NT; ++I)
-      for (int J = I + 1; J < NT; ++J) {
-        // lower tile (J, I): rows LJ.., columns LI..; its column k at out + (LI+k)*96 + LJ
-        for (int k = 0; k < L; ++k) b[k] = LoadU<L>(out + (L * I + k) * 96 + L * J);
-        simd::Transpose<L>(b);
-        for (int k = 0; k < L; ++k) StoreU<L>(out + (L * J + k) * 96 + L * I, b[k]);
-      }
-    for (int I = 0; I < NT; ++I)  // inside the diagonal tiles
-      for (int c = L * I + 1; c < L * I + L; ++c)
-        for (int r = L * I; r < c; ++r) out[c * 96 + r] = out[r * 96 + c];
-  }
+  if (symmetric) simd::MirrorLowerTiles<L>(out, 96, true);
 }
 
 }  // namespace
@@ -651,13 +625,13 @@ void ForceAndTangentKernel(const double* Kt, const double* gamma0, const Mat3x32
     Stage2<L, R>(s.y.p, g0, wK, s.x.p, !damped);
   }
   if (want_R) {
-    MirrorLowerTiles<L>(s.xr.p);
+    simd::MirrorLowerTiles<L>(s.xr.p, 96, false);
     HatToNodal<L, R>(s.xr.p, R_out->data(), beta, true);  // R = β T(e, e)
   } else if (R_out) {
     R_out->setZero();
   }
   double* X = s.x.p;
-  if (!damped) MirrorLowerTiles<L>(X);
+  if (!damped) simd::MirrorLowerTiles<L>(X, 96, false);  // X symmetric up to round-off
   if (de) {
     // G* = G − 𝕂 : (d̂ᵀd̂): the hat transform is orthogonal (Hd) and centring is linear, so
     // the Gram matrix of the hat-transformed increment is the hat transform of deᵀde.

@@ -201,6 +201,41 @@ inline void Transpose(Vec<W> r[W]) {
 #undef ALE_SIMD_SHUF
 #undef ALE_SIMD_INDEX
 
+// Out = Cᵀ for W x W tile (I, J) of the n x n column-major C (rows WI.., columns WJ..) into tile (J, I).
+template <int W>
+inline void TransposeTile(const double* C, double* out, int n, int I, int J) {
+  Vec<W> b[W];
+  for (int k = 0; k < W; ++k) b[k] = LoadU<W>(C + (W * J + k) * n + W * I);
+  Transpose<W>(b);
+  for (int k = 0; k < W; ++k) StoreU<W>(out + (W * I + k) * n + W * J, b[k]);
+}
+// out = Cᵀ (n x n column-major, n a multiple of W; out ≠ C).
+template <int W>
+inline void TransposeMatrix(const double* C, double* out, int n) {
+  for (int I = 0; I < n / W; ++I)
+    for (int J = 0; J < n / W; ++J) TransposeTile<W>(C, out, n, I, J);
+}
+// The strictly upper W x W tiles of C from the transposed lower ones (n a multiple of W); with
+// `diagonal` also the strict upper triangle of each diagonal tile (C then exactly symmetric).
+template <int W>
+inline void MirrorLowerTiles(double* C, int n, bool diagonal) {
+  for (int I = 0; I < n / W; ++I) {
+    for (int J = I + 1; J < n / W; ++J) TransposeTile<W>(C, C, n, J, I);
+    if (diagonal)
+      for (int c = W * I + 1; c < W * I + W; ++c)
+        for (int r = W * I; r < c; ++r) C[c * n + r] = C[r * n + c];
+  }
+}
+// The lower triangle of C from its upper triangle (C then exactly symmetric).
+template <int W>
+inline void MirrorUpperTiles(double* C, int n) {
+  for (int I = 0; I < n / W; ++I) {
+    for (int J = I + 1; J < n / W; ++J) TransposeTile<W>(C, C, n, I, J);
+    for (int c = W * I; c < W * I + W; ++c)
+      for (int r = c + 1; r < W * I + W; ++r) C[c * n + r] = C[r * n + c];
+  }
+}
+
 // Σ_k r[k] (pairwise, a fixed order); with a Transpose before it, lane k of the result is the
 // horizontal sum of the original r[k].
 template <int W>
