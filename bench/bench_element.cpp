@@ -14,9 +14,8 @@
 // element.cpp, element_ale.cpp and invariant_elastic.cpp; update them when the kernels change.
 //
 // The TangentPart benchmarks are a stage-by-stage replica of the quadrature tangent kernel of
-// plugin/src/element_elastic.cpp (the same Eigen expressions on the same tables), timing each
-// stage alone on warm data. They show where the time of CalcElasticForceAndTangent goes; their
-// sum should be close to the full kernel. This file is compiled with the plugin's -march=native
+// plugin/src/element_elastic.cpp before its rewrite (Eigen expressions on the same tables), timing
+// each stage alone on warm data: the Eigen baseline of the register-tiled kernel. This file is compiled with the plugin's -march=native
 // (bench/CMakeLists.txt) so that the replica and the plugin use the same instruction set.
 #include <benchmark/benchmark.h>
 
@@ -124,30 +123,31 @@ double QuadForceFlops(int np, bool damped) { return np * (1297.0 + (damped ? 682
 
 // Quadrature force + tangent (CalcElasticForceAndTangent):
 //   stresses + force (+ w S kept, 9)                                1306 np
-//   per point: √w 1, √w F 9, G = (√wF) D_gᵀ 576, C = FFᵀ 54, wμC 12   652 np
+//   per point: √w 1, √w F 9, G = (√wF) D_gᵀ 576, wμ 1, wμ C (6 entries of FFᵀ) 36   623 np
 //   Y_g = D_g (wS)_g          2·32·3·3                                576 np
 //   Kg = Y Dᵀ, lower triangle 528 · 2·3np                            3168 np
-//   T += X Xᵀ (rankUpdate, lower of 96 x 96): 4656 · 2np             9312 np
+//   T += X Xᵀ (lower of 96 x 96): 4656 · 2np                         9312 np
 //   QC = Q (528 x np) · Cw (np x 6)   2·528·6                        6336 np
 //   block assembly: 528 blocks · (27 λ/μ + 9 QC + 3 diag)           20592
-//   → 21350 np + 20592  (np = 64: 1.39 Mflop; 75 µs ⇔ 18.5 GFLOP/s)
-// Damped (with R): damped stresses (+682 np), per point Ḟ: √wḞ 9, Ġ 576, FḞᵀ 54, βwμ(FḞᵀ) 27
-//   (+666 np), Td = X Xdᵀ full 2·96·96 (18432 np), QCd = Q·Cwd 2·528·9 (9504 np),
+//   → 21321 np + 20592  (np = 64: 1.39 Mflop). Symmetric products are counted for their stored
+//   half; the register tiles also compute the upper part of the diagonal tiles.
+// Damped (with R): damped stresses (+682 np), per point Ḟ: √wḞ 9, Ġ 576, βwμ 1, βwμ FḞᵀ 54
+//   (+640 np), Td = X Xdᵀ full 2·96·96 (18432 np), QCd = Q·Cwd 2·528·9 (9504 np),
 //   R blocks 528·18 = 9504, viscous assembly (528 + 496 blocks)·9·6 = 55296
-//   → 50634 np + 85392.
+//   → 50579 np + 85392.
 double QuadTangentFlops(int np, bool damped) {
-  return damped ? 50634.0 * np + 85392.0 : 21350.0 * np + 20592.0;
+  return damped ? 50579.0 * np + 85392.0 : 21321.0 * np + 20592.0;
 }
 
 // Invariant path: the counts documented in the header comment of plugin/src/invariant_elastic.cpp
 // (symmetry-reduced hat basis, 35,072 stored tensor entries): force ≈ 41 k multiply-adds; undamped
-// tangent (incl. force) ≈ 0.40 M multiply-adds + 0.06 M adds (Walsh–Hadamard butterflies); damped,
-// K and R ≈ 0.70 M multiply-adds + 2 x 0.055 M adds. Damping adds β Γ̂̇ to the packed strain
-// (≈ 528 · 6 · 2 flops) and the hat transform of ė (≈ 3 k).
+// tangent (incl. force) ≈ 0.39 M multiply-adds + 0.07 M adds (Walsh–Hadamard butterflies,
+// scalings); damped, K and R ≈ 0.69 M multiply-adds + 2 x 0.065 M adds. Damping adds β Γ̂̇ to the
+// packed strain (≈ 528 · 6 · 2 flops) and the hat transform of ė (≈ 3 k).
 double InvariantForceFlops(bool damped) { return 2.0 * 41e3 + (damped ? 528.0 * 12 + 3e3 : 0.0); }
 double InvariantTangentFlops(bool damped, bool with_R) {
-  if (!damped) return 2.0 * 0.40e6 + 0.06e6;
-  return with_R ? 2.0 * 0.70e6 + 0.11e6 : 2.0 * 0.53e6 + 0.06e6;
+  if (!damped) return 2.0 * 0.39e6 + 0.07e6;
+  return with_R ? 2.0 * 0.69e6 + 0.13e6 : 2.0 * 0.54e6 + 0.07e6;
 }
 
 // ======================== elastic force / tangent (fixed length) ========================
@@ -323,12 +323,13 @@ BENCHMARK_CAPTURE(BM_AleElasticForce, force_only, false)->Unit(benchmark::kMicro
 BENCHMARK_CAPTURE(BM_AleElasticForce, with_jacobian, true)->Unit(benchmark::kMicrosecond);
 
 // ============================ tangent split (replica, quad 4) ============================
-// The stages of the undamped quadrature CalcElasticForceAndTangent, copied from
-// plugin/src/element_elastic.cpp as of commit 7fef27a + the working-tree centring of the nodal
-// positions (only change: w S kept in its own array S instead of being overwritten in place by
-// D_g wS, so a stage can be repeated on unchanged inputs). If that kernel is rewritten (e.g. the
-// component-ordered, register-tiled version proposed in docs/benchmarks/element_kernels.md),
-// this replica describes the old kernel only: update or drop it.
+// A stage-by-stage replica of the quadrature tangent kernel *before* its rewrite (the Eigen
+// expressions of plugin/src/element_elastic.cpp as of commit 7fef27a + the centring of the nodal
+// positions; only change: w S kept in its own array S instead of being overwritten in place by
+// D_g wS, so a stage can be repeated on unchanged inputs). It no longer describes the plugin's
+// kernel (point-vectorised stresses, register-tiled products in component order, see
+// element_elastic.cpp); it is kept as the Eigen baseline: BM_TangentPart/6_all is what the same
+// algorithm costs through Eigen on this machine, to compare with BM_ElasticForceTangent/quad4.
 
 constexpr int kSym[6][2] = {{0, 0}, {1, 1}, {2, 2}, {1, 0}, {2, 0}, {2, 1}};
 
@@ -450,7 +451,7 @@ void BM_TangentPart(benchmark::State& state, int stage) {
     benchmark::ClobberMemory();
   }
   const double flops[7] = {1306.0 * np, 652.0 * np, (576.0 + 3168.0) * np, 9312.0 * np,
-                           6336.0 * np, 20592.0,    QuadTangentFlops(np, false)};
+                           6336.0 * np, 20592.0,    21350.0 * np + 20592.0};  // the replica's own count
   static const char* names[7] = {"stresses + force", "per-point G, C", "geometric D wS Dᵀ", "rank update X Xᵀ",
                                  "pair products Q Cw", "3x3 block assembly", "all stages (replica)"};
   SetFlops(state, flops[stage]);

@@ -11,12 +11,15 @@
 #include <memory>
 #include <new>
 #include <random>
+#include <string>
 
 #include <Eigen/Dense>
 
 #include "ale/element.hpp"
 #include "ale/shape_functions.hpp"
 #include "ale_test_util.hpp"
+// Private: the kernels with an explicit register-tile shape (test-only entry points).
+#include "../plugin/src/element_kernels.hpp"
 
 // ---------------------------------------------------------------------------------------------
 // Allocation counting: global operator new/delete are replaced here, and malloc & co. are
@@ -651,6 +654,59 @@ TEST(ElementKernels, DoNotAllocateOnTheHeap) {
       EXPECT_EQ(malloc_force, 0) << "malloc calls in CalcElasticForce, " << ctx;
       EXPECT_EQ(new_tan, 0) << "operator new calls in CalcElasticForceAndTangent, " << ctx;
       EXPECT_EQ(malloc_tan, 0) << "malloc calls in CalcElasticForceAndTangent, " << ctx;
+    }
+  }
+}
+
+// The kernels instantiated with the register tiles of an AVX-512 build (8 lanes, 32 registers;
+// the struct form simd::Packed<8> on narrower ISAs) give the results of the build's own tiles:
+// this is how an AVX2 machine checks AVX-512's tile logic (padding, remainders, chunking, slabs).
+// Relative tolerance, not bit equality: the vectorisation changes the summation order.
+TEST(ElementKernels, Avx512TileShapesMatchNativeShapes) {
+  using ale::detail::KernelAccess;
+  using ale::detail::KernelShape;
+  struct Cfg {
+    ale::ElasticPath path;
+    int quadrature;
+  };
+  const Cfg cfgs[] = {{ale::ElasticPath::kQuadrature, 2}, {ale::ElasticPath::kQuadrature, 3},
+                      {ale::ElasticPath::kQuadrature, 4}, {ale::ElasticPath::kQuadrature, 5},
+                      {ale::ElasticPath::kQuadrature, 7}, {ale::ElasticPath::kInvariant, 4}};
+  const Mat3x32 e = RandomState(0.1, 11);
+  const Mat3x32 v = 0.1 * RandomState(0.05, 12);
+  Mat3x32 de = 0.01 * RandomState(0.05, 13);
+  for (const Cfg& cfg : cfgs) {
+    for (double beta : {0.0, 0.01}) {
+      for (const Mat3x32* dep : {static_cast<const Mat3x32*>(nullptr), static_cast<const Mat3x32*>(&de)}) {
+        ale::ElementOptions o;
+        o.quadrature = cfg.quadrature;
+        o.elastic_path = cfg.path;
+        o.stiffness_damping = beta;
+        const ale::SolidElement el(kA, kB, kSteel, o);
+        const auto t = el.MakeFixedLength(kC);
+        const Mat3x32* vp = beta > 0 ? &v : nullptr;
+        const std::string ctx = (cfg.path == ale::ElasticPath::kInvariant ? std::string("invariant")
+                                                                         : "quadrature " + std::to_string(cfg.quadrature)) +
+                                ", beta " + std::to_string(beta) + (dep ? ", mixed stress" : "");
+        Vec96 f1, f2, f3, f4;
+        KernelAccess::ElasticForce(el, *t, e, vp, &f1, KernelShape::kNative);
+        KernelAccess::ElasticForce(el, *t, e, vp, &f2, KernelShape::kAvx512);
+        EXPECT_LT(RelDiff(f2, f1), 1e-13) << ctx;
+        auto K1 = NewMat96(), K2 = NewMat96(), R1 = NewMat96(), R2 = NewMat96();
+        KernelAccess::ElasticForceAndTangent(el, *t, e, vp, &f3, K1.get(), R1.get(), dep, KernelShape::kNative);
+        KernelAccess::ElasticForceAndTangent(el, *t, e, vp, &f4, K2.get(), R2.get(), dep, KernelShape::kAvx512);
+        EXPECT_LT(RelDiff(f4, f3), 1e-13) << ctx;
+        EXPECT_LT(RelDiff(*K2, *K1), 1e-13) << ctx;
+        if (beta > 0) {
+          EXPECT_GT(MaxAbs(*R1), 0.0) << ctx;
+          EXPECT_LT(RelDiff(*R2, *R1), 1e-13) << ctx;
+        }
+        // and the native kernel is the public one
+        Vec96 f5;
+        auto K5 = NewMat96();
+        el.CalcElasticForceAndTangent(*t, e, vp, &f5, K5.get(), nullptr, dep);
+        EXPECT_EQ(RelDiff(*K5, *K1), 0.0) << ctx;
+      }
     }
   }
 }

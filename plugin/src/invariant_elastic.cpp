@@ -15,15 +15,18 @@
 // symmetric, so this holds for every `points`, not only the exact one.)
 //
 // Per call, in hat space (H is orthogonal; multiply-adds, "FMA"):
-//   x̂ = packed (Γ̂ − Γ̂0) [+ β Γ̂̇], off-diagonals doubled;  Ĝ = 𝕂̂ x̂ (block mat-vec, 35 k);
+//   x̂ = packed (Γ̂ − Γ̂0) [+ β Γ̂̇], off-diagonals doubled (Γ̂ formed full, 32 x 32, vectorised;
+//   counted for its 528 unique entries);  Ĝ = 𝕂̂ x̂ (block mat-vec, 35 k);
 //   f = 2 ê Ĝ Hᵀ (3 k)                                        -> force ≈ 41 k FMA in all;
 //   stage 1   Ŷ[ia][q] = Σ_b ê_ib 𝕂̂[p(a,b)][q]: 4 terms per entry, 203 k, vectorised over the
-//             block columns q, then 8 x 8 register transposes into Ŷ[q][ia];
-//   stage 2   K̂[:, 3d+j] = Σ_e 4û_je Ŷ[p(d,e)][:]: 96-wide register-blocked axpys, 295 k, or
-//             163 k for a symmetric result (tiles on/below the diagonal, then mirrored);
+//             block columns q, then register transposes into Ŷ[q][ia];
+//   stage 2   K̂[:, 3d+j] = Σ_e 4û_je Ŷ[p(d,e)][:]: register-blocked axpys, 295 k, or 149 k for
+//             the lower triangle of a symmetric result (computed in L-row tiles on/below the
+//             diagonal, 157 k with 4 lanes, 163 k with 8, then mirrored);
 //             û = ê + βė̂ (damped K), û = ê (undamped K, and R = β T̂(e,e));
-//   K̂ += 2Ĝ⊗I, then K = (Hd⊗I12) K̂ (Hd⊗I12)ᵀ by Walsh–Hadamard butterflies (55 k adds).
-// Undamped tangent ≈ 0.40 M FMA + 0.06 M adds + 22 k shuffles; damped K 0.53 M, K and R 0.70 M.
+//   K̂ += 2Ĝ⊗I, then K = (Hd⊗I12) K̂ (Hd⊗I12)ᵀ by Walsh–Hadamard butterflies (55 k adds + 9 k scalings).
+// Stages 1 and 2 go through Ŷ in column slabs sized for the L2 cache (see kSlabGroups).
+// Undamped tangent ≈ 0.39 M FMA + 0.07 M adds + 22 k shuffles; damped K 0.54 M, K and R 0.69 M.
 // For comparison: T_{iA,jD} = 4 Σ_{B,E} e_iB 𝕂_{AB,DE} e_jE done naively is 32⁴·9 = 9.4 M FMA;
 // contracting once (Y = Jᵀ𝕂, 1.6 M) then again (0.3 M) 1.9 M; with the split 𝕂 = Kˡ + Kˡᵀ
 // (Y = JᵀKˡ, X = Y J, T = X + Xᵀ) 1.15 M but streaming 1.2 MB per call; the paper's 96⁴
