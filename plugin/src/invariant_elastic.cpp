@@ -116,6 +116,8 @@ struct Tables {
   short pidx[32][32];     // global packed index of the unordered hat pair {a, b}
   short local[32][32];    // index of the pair inside its block
   unsigned char pa[kNP], pb[kNP];  // members (a ≥ b) of global pair g
+  short full[kNP];                 // 32·pa + pb
+  double twice[kNP];               // 1 on the diagonal (pa = pb), 2 off it
   // stage 1: for hat function a and block c, the 4 partners b_m (kind m) and their rows
   unsigned char partner[32][kBlocks][4];
   short row[32][kBlocks][4];
@@ -141,6 +143,8 @@ struct Tables {
         pidx[a][b] = pidx[b][a] = static_cast<short>(g);
         pa[g] = static_cast<unsigned char>(a);
         pb[g] = static_cast<unsigned char>(b);
+        full[g] = static_cast<short>(32 * a + b);
+        twice[g] = a == b ? 1.0 : 2.0;
       }
     for (int c = 0; c < kBlocks; ++c)
       if (count[c] != kBlockSize[c]) throw ComputationError("ale::InvariantElastic: inconsistent hat-pair blocks");
@@ -187,15 +191,15 @@ void PackedStrainGram(const double* eh, const double* edh, double beta, const do
   const Tables& t = T();
   alignas(64) double et[3][32], dt[3][32], gf[32 * 32];
   for (int b = 0; b < 32; ++b)
-    for (int i = 0; i < 3; ++i) {
-      et[i][b] = eh[3 * b + i];
-      dt[i][b] = edh ? edh[3 * b + i] : 0.0;
-    }
+    for (int i = 0; i < 3; ++i) et[i][b] = eh[3 * b + i];
+  if (edh)
+    for (int b = 0; b < 32; ++b)
+      for (int i = 0; i < 3; ++i) dt[i][b] = edh[3 * b + i];
   for (int a = 0; a < 32; ++a) {
     V u[3], s[3];
     for (int i = 0; i < 3; ++i) {
       u[i] = Splat<L>(edh ? eh[3 * a + i] + beta * edh[3 * a + i] : eh[3 * a + i]);
-      s[i] = Splat<L>(beta * eh[3 * a + i]);
+      s[i] = Splat<L>(edh ? beta * eh[3 * a + i] : 0.0);
     }
     for (int b = 0; b < 32; b += L) {
       V v = u[0] * Load<L>(et[0] + b) + u[1] * Load<L>(et[1] + b) + u[2] * Load<L>(et[2] + b);
@@ -203,29 +207,53 @@ void PackedStrainGram(const double* eh, const double* edh, double beta, const do
       Store<L>(gf + 32 * a + b, v);
     }
   }
-  for (int g = 0; g < kNP; ++g) {
-    const double v = gf[32 * t.pa[g] + t.pb[g]] - gamma0[g];
-    x[g] = t.pa[g] == t.pb[g] ? v : 2.0 * v;
-  }
+  for (int g = 0; g < kNP; ++g) x[g] = t.twice[g] * (gf[t.full[g]] - gamma0[g]);
 }
 
-// Ĝ = 𝕂̂ x̂, block by block (column form: Ĝ^c = Σ_q x̂_q 𝕂̂^c[q][:], 𝕂̂^c symmetric), the NV
-// vectors of a block row in equal chunks of at most R − 2 accumulators (+ 1 broadcast, 1 load).
+// Ĝ = 𝕂̂ x̂, block by block (𝕂̂^c symmetric, nc = L·NV columns), in column chunks of CV vectors
+// (2CV + 3 ≤ R registers: CV accumulators, CV vectors of x̂, two dot products, a broadcast, a load
+// fed to memory operands). Chunk columns [c0, c1) take the column form Σ_q x̂_q 𝕂̂[q][c0..c1) over
+// the rows q < c1 only, and each row q < c0 also returns its dot product 𝕂̂[q][c0..c1)·x̂[c0..c1)
+// to Ĝ_q: the part of 𝕂̂^c above the diagonal chunks is read once for both of its uses and the
+// part below not at all (62 % of the block read with 16 registers). The mat-vec streams the
+// tensor from L2, so the traffic sets its speed. With 32 registers one chunk (the column form).
 template <int L, int R, int NV>
 inline void BlockMatVec(const double* Kc, const double* xc, double* gc) {
   using V = simd::Vec<L>;
-  constexpr int chunks = (NV + R - 3) / (R - 2), CV = NV / chunks;
-  static_assert(CV * chunks == NV, "BlockMatVec: unequal chunks");
+  constexpr int nc = L * NV, CV = LargestDivisor(NV, (R - 3) / 2), chunks = NV / CV;
+  V dot[chunks > 1 ? nc : 1];  // rows' dot products with the chunks right of them (per lane)
+  if constexpr (chunks > 1)
+    for (int q = 0; q < nc - L * CV; ++q) dot[q] = Splat<L>(0);
   for (int ch = 0; ch < chunks; ++ch) {
-    V acc[CV];
-    for (int v = 0; v < CV; ++v) acc[v] = Splat<L>(0);
-    for (int q = 0; q < L * NV; ++q) {
+    const int c0 = L * CV * ch, c1 = c0 + L * CV;
+    V acc[CV], xv[CV];
+    for (int v = 0; v < CV; ++v) {
+      acc[v] = Splat<L>(0);
+      xv[v] = LoadU<L>(xc + c0 + L * v);
+    }
+    for (int q = 0; q < c0; ++q) {
+      const V xq = Splat<L>(xc[q]);
+      const double* r = Kc + nc * q + c0;
+      V d[2] = {Splat<L>(0), Splat<L>(0)};
+      for (int v = 0; v < CV; ++v) {
+        const V k = Load<L>(r + L * v);
+        acc[v] += xq * k;
+        d[v % 2] += k * xv[v];
+      }
+      dot[q] += d[0] + d[1];
+    }
+    for (int q = c0; q < c1; ++q) {
       const double xq = xc[q];
-      const double* r = Kc + L * (NV * q + CV * ch);
+      const double* r = Kc + nc * q + c0;
       for (int v = 0; v < CV; ++v) acc[v] += xq * Load<L>(r + L * v);
     }
-    for (int v = 0; v < CV; ++v) StoreU<L>(gc + L * (CV * ch + v), acc[v]);
+    for (int v = 0; v < CV; ++v) StoreU<L>(gc + c0 + L * v, acc[v]);
   }
+  if constexpr (chunks > 1)
+    for (int q = 0; q < nc - L * CV; q += L) {  // horizontal sums, L rows at a time
+      simd::Transpose<L>(dot + q);
+      StoreU<L>(gc + q, LoadU<L>(gc + q) + simd::SumRows<L>(dot + q));
+    }
 }
 template <int L, int R>
 void MatVec(const double* K, const double* x, double* G) {
