@@ -354,45 +354,27 @@ void QuadratureForceAndTangent(const TablesView& t, const double* weights, const
   //   Km = λ T(32i+a, 32j+b) + μ T(32j+a, 32i+b) + μ Σ_g Q_g(ab) C_g(ij)
   // and, with damping (Ė = sym(FᵀḞ) depends on e through F),
   //   β [λ Td(32i+a, 32j+b) + μ Td(32i+b, 32j+a)] + μβ Σ_g Q_g(ab) (F Ḟᵀ)_g(ij).
+  using V = simd::Vec<L>;
   const double* T = ws.T.data();
   const bool want_R = R_out != nullptr && e_dot != nullptr;
-  for (int b = 0; b < 32; ++b) {
-    for (int j = 0; j < 3; ++j) {
-      alignas(64) double kv[3][32], rv[3][32];
-      for (int i = 0; i < 3; ++i) {
-        const double* t1 = T + 96 * (32 * j + b) + 32 * i;  // T(32i+a, 32j+b)
-        const double* t2 = T + 96 * (32 * i + b) + 32 * j;  // T(32j+a, 32i+b)
-        const double* qu = ws.QU.data() + 1024 * kSymIndex[i][j] + 32 * b;
-        const double* kg = ws.Kg.data() + 32 * b;
-        const double d = i == j ? 1.0 : 0.0;
-        for (int a = 0; a < 32; ++a) {
-          const double km = lambda * t1[a] + mu * t2[a] + qu[a];
-          kv[i][a] = km + d * kg[a];
-          rv[i][a] = beta * km;
+  for (int b = 0; b < 32; ++b)
+    for (int j = 0; j < 3; ++j)
+      for (int a = 0; a < 32; a += L) {
+        V kv[3], rv[3];
+        for (int i = 0; i < 3; ++i) {
+          const V t1 = LoadU<L>(T + 96 * (32 * j + b) + 32 * i + a);  // T(32i+a, 32j+b)
+          const V t2 = LoadU<L>(T + 96 * (32 * i + b) + 32 * j + a);  // T(32j+a, 32i+b)
+          const V km = lambda * t1 + mu * t2 + LoadU<L>(ws.QU.data() + 1024 * kSymIndex[i][j] + 32 * b + a);
+          kv[i] = i == j ? km + LoadU<L>(ws.Kg.data() + 32 * b + a) : km;
+          if (!e_dot) continue;
+          if (want_R) rv[i] = beta * km;
+          const V u1 = LoadU<L>(ws.Td.data() + 96 * (32 * j + b) + 32 * i + a);   // Td(32i+a, 32j+b)
+          const V u2 = LoadU<L>(ws.TdT.data() + 96 * (32 * i + b) + 32 * j + a);  // Td(32i+b, 32j+a)
+          kv[i] += beta * (lambda * u1 + mu * u2) + LoadU<L>(ws.QUd.data() + 1024 * (3 * i + j) + 32 * b + a);
         }
-        if (e_dot) {
-          const double* u1 = ws.Td.data() + 96 * (32 * j + b) + 32 * i;   // Td(32i+a, 32j+b)
-          const double* u2 = ws.TdT.data() + 96 * (32 * i + b) + 32 * j;  // Td(32i+b, 32j+a)
-          const double* qd = ws.QUd.data() + 1024 * (3 * i + j) + 32 * b;
-          for (int a = 0; a < 32; ++a) kv[i][a] += beta * (lambda * u1[a] + mu * u2[a]) + qd[a];
-        }
+        simd::Interleave3<L>(kv, K->data() + 96 * (3 * b + j) + 3 * a);
+        if (want_R) simd::Interleave3<L>(rv, R_out->data() + 96 * (3 * b + j) + 3 * a);
       }
-      double* kc = K->data() + 96 * (3 * b + j);
-      for (int a = 0; a < 32; ++a) {
-        kc[3 * a] = kv[0][a];
-        kc[3 * a + 1] = kv[1][a];
-        kc[3 * a + 2] = kv[2][a];
-      }
-      if (want_R) {
-        double* rc = R_out->data() + 96 * (3 * b + j);
-        for (int a = 0; a < 32; ++a) {
-          rc[3 * a] = rv[0][a];
-          rc[3 * a + 1] = rv[1][a];
-          rc[3 * a + 2] = rv[2][a];
-        }
-      }
-    }
-  }
   if (R_out && !e_dot) R_out->setZero();
 }
 

@@ -198,6 +198,25 @@ inline void Transpose(Vec<W> r[W]) {
     }
   }
 }
+// out[3k + i] = v[i][k], k < W (three vectors interleaved, e.g. component order -> xyz order).
+template <int W>
+inline void Interleave3(const Vec<W> v[3], double* out) {
+  if constexpr (W == 4 && W <= kLanes) {  // three stores of (x0 y0 z0 x1) (y1 z1 x2 y2) (z2 x3 y3 z3)
+    ALE_SIMD_INDEX(32);
+    const Vec<W> &x = v[0], &y = v[1], &z = v[2];
+    const Vec<W> t0 = ALE_SIMD_SHUF(x, y, 0, 4, 1, 5), t1 = ALE_SIMD_SHUF(y, z, 1, 5, 2, 6),
+                 t2 = ALE_SIMD_SHUF(x, y, 3, 7, 3, 7);
+    StoreU<W>(out, ALE_SIMD_SHUF(t0, z, 0, 1, 4, 2));
+    StoreU<W>(out + 4, ALE_SIMD_SHUF(t1, x, 0, 1, 6, 2));
+    StoreU<W>(out + 8, ALE_SIMD_SHUF(z, t2, 2, 4, 5, 3));
+  } else {
+    alignas(64) double t[3][W];
+    for (int i = 0; i < 3; ++i) StoreU<W>(t[i], v[i]);
+    for (int k = 0; k < W; ++k)
+      for (int i = 0; i < 3; ++i) out[3 * k + i] = t[i][k];
+  }
+}
+
 #undef ALE_SIMD_SHUF
 #undef ALE_SIMD_INDEX
 
