@@ -295,37 +295,41 @@ void ForceFromG(const double* eh, const double* Gf, Vec96* f) {
       }
 }
 
-// Stage 1 for block c and the 8 hat functions a0 .. a0+7 (rows 3a+i, 24 in all), columns
-// q0 .. q0+L·NV−1 of the block: yb[(3(a−a0)+i)][v] = Σ_m ê_{i,b_m} 𝕂̂^c[row(a,c,m)][q0+v]
-// (3NV accumulators + 3 broadcasts + 1 load registers).
-template <int L, int NV>
-inline void Stage1Rows(const double* Kc, int nc, int c, int a0, int q0, const double* eh, double* yb, int ld) {
+// Stage 1 for block c (NC columns) and hat function a: yb[3(a−a0)+i][q] =
+// Σ_m ê_{i,b_m} 𝕂̂^c[row(a,c,m)][q]. The 12 factors ê_{i,b_m} stay in registers while the 4 rows
+// row(a,c,m) stream by in chunks of NV vectors (12 broadcasts + 3NV accumulators + 1 load ≤ R).
+template <int L, int R, int NC>
+inline void Stage1Row(const double* Kc, int c, int a, int a0, const double* eh, double* yb) {
   using V = simd::Vec<L>;
+  constexpr int NV = LargestDivisor(NC / L, (R - 13) / 3);
+  static_assert(12 + 3 * NV + 1 <= R, "Stage1Row: tile does not fit");
   const Tables& t = T();
-  for (int a = a0; a < a0 + 8; ++a) {
+  const double* r[4];
+  V s[4][3];
+  for (int m = 0; m < 4; ++m) {
+    r[m] = Kc + static_cast<size_t>(t.row[a][c][m]) * NC;
+    const double* eb = eh + 3 * t.partner[a][c][m];
+    for (int i = 0; i < 3; ++i) s[m][i] = Splat<L>(eb[i]);
+  }
+  double* y = yb + 3 * (a - a0) * NC;
+  for (int q0 = 0; q0 < NC; q0 += L * NV) {
     V acc[3][NV];
     for (int i = 0; i < 3; ++i)
       for (int v = 0; v < NV; ++v) acc[i][v] = Splat<L>(0);
-    for (int m = 0; m < 4; ++m) {
-      const double* r = Kc + static_cast<size_t>(t.row[a][c][m]) * nc + q0;
-      const double* eb = eh + 3 * t.partner[a][c][m];
-      V s[3];
-      for (int i = 0; i < 3; ++i) s[i] = Splat<L>(eb[i]);
+    for (int m = 0; m < 4; ++m)
       for (int v = 0; v < NV; ++v) {
-        const V k = Load<L>(r + L * v);
-        for (int i = 0; i < 3; ++i) acc[i][v] += s[i] * k;
+        const V k = Load<L>(r[m] + q0 + L * v);
+        for (int i = 0; i < 3; ++i) acc[i][v] += s[m][i] * k;
       }
-    }
     for (int i = 0; i < 3; ++i)
-      for (int v = 0; v < NV; ++v) Store<L>(yb + (3 * (a - a0) + i) * ld + q0 + L * v, acc[i][v]);
+      for (int v = 0; v < NV; ++v) Store<L>(y + i * NC + q0 + L * v, acc[i][v]);
   }
 }
 
-// Stage 1 of one block (NC columns) and group of 8 hat functions, in column chunks.
+// Stage 1 of one block (NC columns) and group of 8 hat functions.
 template <int L, int R, int NC>
 inline void Stage1Block(const double* Kc, int c, int a0, const double* eh, double* yb) {
-  constexpr int NV = LargestDivisor(NC / L, (R - 4) / 3);
-  for (int q0 = 0; q0 < NC; q0 += L * NV) Stage1Rows<L, NV>(Kc, NC, c, a0, q0, eh, yb, NC);
+  for (int a = a0; a < a0 + 8; ++a) Stage1Row<L, R, NC>(Kc, c, a, a0, eh, yb);
 }
 
 // Stages 1 and 2 run in slabs of G groups of 8 hat functions: the slab's 24G columns of Ŷ (528
