@@ -299,11 +299,10 @@ void ForceFromG(const double* eh, const double* Gf, Vec96* f) {
 // Σ_m ê_{i,b_m} 𝕂̂^c[row(a,c,m)][q]. The 12 factors ê_{i,b_m} stay in registers while the 4 rows
 // row(a,c,m) stream by in chunks of NV vectors (12 broadcasts + 3NV accumulators + 1 load ≤ R).
 template <int L, int R, int NC>
-inline void Stage1Row(const double* Kc, int c, int a, int a0, const double* eh, double* yb) {
+inline void Stage1Row(const Tables& t, const double* Kc, int c, int a, int a0, const double* eh, double* yb) {
   using V = simd::Vec<L>;
   constexpr int NV = LargestDivisor(NC / L, (R - 13) / 3);
   static_assert(12 + 3 * NV + 1 <= R, "Stage1Row: tile does not fit");
-  const Tables& t = T();
   const double* r[4];
   V s[4][3];
   for (int m = 0; m < 4; ++m) {
@@ -328,8 +327,8 @@ inline void Stage1Row(const double* Kc, int c, int a, int a0, const double* eh, 
 
 // Stage 1 of one block (NC columns) and group of 8 hat functions.
 template <int L, int R, int NC>
-inline void Stage1Block(const double* Kc, int c, int a0, const double* eh, double* yb) {
-  for (int a = a0; a < a0 + 8; ++a) Stage1Row<L, R, NC>(Kc, c, a, a0, eh, yb);
+inline void Stage1Block(const Tables& t, const double* Kc, int c, int a0, const double* eh, double* yb) {
+  for (int a = a0; a < a0 + 8; ++a) Stage1Row<L, R, NC>(t, Kc, c, a, a0, eh, yb);
 }
 
 // Stages 1 and 2 run in slabs of G groups of 8 hat functions: the slab's 24G columns of Ŷ (528
@@ -345,14 +344,15 @@ template <int L, int R>
 void Stage1(const double* K, const double* eh, int g0, double* yb, double* Y) {
   using V = simd::Vec<L>;
   constexpr int G = kSlabGroups<R>, ld = 24 * G;
+  const Tables& t = T();
   for (int c = 0; c < kBlocks; ++c) {
     const int nc = kBlockSize[c];
     const double* Kc = K + BlockStorageOffset(c);
     for (int grp = g0; grp < g0 + G; ++grp) {
       if (nc == 80)
-        Stage1Block<L, R, 80>(Kc, c, 8 * grp, eh, yb);
+        Stage1Block<L, R, 80>(t, Kc, c, 8 * grp, eh, yb);
       else
-        Stage1Block<L, R, 64>(Kc, c, 8 * grp, eh, yb);
+        Stage1Block<L, R, 64>(t, Kc, c, 8 * grp, eh, yb);
       V b[L];
       for (int rb = 0; rb < 24 / L; ++rb)
         for (int vb = 0; vb < nc / L; ++vb) {
@@ -369,9 +369,8 @@ void Stage1(const double* K, const double* eh, int g0, double* yb, double* Y) {
 // rows L·v0 .. L·(v0+N)−1 of the three columns 3d .. 3d+2 (3N accumulators + 3 broadcasts + 1
 // load); Y is the slab of rows 24·g0 ..
 template <int L, int R, int N>
-inline void Stage2Chunk(const double* Y, int g0, const double* w, int d, int v0, double* X) {
+inline void Stage2Chunk(const Tables& t, const double* Y, int g0, const double* w, int d, int v0, double* X) {
   using V = simd::Vec<L>;
-  const Tables& t = T();
   V acc[3][N];
   for (int j = 0; j < 3; ++j)
     for (int v = 0; v < N; ++v) acc[j][v] = Splat<L>(0);
@@ -389,10 +388,10 @@ inline void Stage2Chunk(const double* Y, int g0, const double* w, int d, int v0,
 }
 // Vectors v .. vend − 1 of column group d: chunks of N, the remainder by the next smaller chunk.
 template <int L, int R, int N>
-inline void Stage2Rows(const double* Y, int g0, const double* w, int d, int v, int vend, double* X) {
-  for (; vend - v >= N; v += N) Stage2Chunk<L, R, N>(Y, g0, w, d, v, X);
+inline void Stage2Rows(const Tables& t, const double* Y, int g0, const double* w, int d, int v, int vend, double* X) {
+  for (; vend - v >= N; v += N) Stage2Chunk<L, R, N>(t, Y, g0, w, d, v, X);
   if constexpr (N > 1)
-    if (v < vend) Stage2Rows<L, R, N - 1>(Y, g0, w, d, v, vend, X);
+    if (v < vend) Stage2Rows<L, R, N - 1>(t, Y, g0, w, d, v, vend, X);
 }
 // The slab's rows of X: all, or (`lower`) only the L-row tiles on or below the diagonal
 // (simd::MirrorLowerTiles completes X once every slab is done).
@@ -400,9 +399,10 @@ template <int L, int R>
 void Stage2(const double* Y, int g0, const double* w, double* X, bool lower) {
   constexpr int rows = 24 * kSlabGroups<R> / L, N = LargestDivisor(rows, (R - 4) / 3);
   const int vbeg = 24 * g0 / L, vend = vbeg + rows;
+  const Tables& t = T();
   for (int d = 0; d < 32; ++d) {
     const int v = lower ? std::max(vbeg, (3 * d) / L) : vbeg;
-    if (v < vend) Stage2Rows<L, R, N>(Y, g0, w, d, v, vend, X);
+    if (v < vend) Stage2Rows<L, R, N>(t, Y, g0, w, d, v, vend, X);
   }
 }
 // Ĝ as a full symmetric 32 x 32 matrix (row-major, 64-aligned rows).
