@@ -96,7 +96,7 @@ constexpr int kSymIndex[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};  // (i, j) ->
 // Register-tiled kernels on L-wide double vectors (simd::Vec<L>) for R vector registers.
 
 // C(0:L·MV, 0:NR) (+)= Σ_k A(0:L·MV, k) B(c, k): A column-major (leading dimension lda), B(c, k) at
-// B[c·bsc + k·bsk], C column-major (ldc), added to C with `acc`. MV·NR accumulators + MV loads +
+// B[c·bsc + k·bsk], C column-major (ldc), added to C with `add`. MV·NR accumulators + MV loads +
 // 1 broadcast registers.
 template <int L, int MV, int NR>
 inline void TileABt(const double* A, int lda, const double* B, int bsc, int bsk, int K, double* C, int ldc,
@@ -104,9 +104,9 @@ inline void TileABt(const double* A, int lda, const double* B, int bsc, int bsk,
   using V = simd::Vec<L>;
   V acc[NR][MV];
   for (int c = 0; c < NR; ++c)
-    for (int v = 0; v < MV; ++v)
-      acc[c][v] = add ? LoadU<L>(C + static_cast<std::ptrdiff_t>(c) * ldc + L * v) : Splat<L>(0.0);
-  for (int k = 0; k < K; ++k) {
+    for (int v = 0; v < MV; ++v) acc[c][v] = Splat<L>(0.0);
+  int k = 0;
+  do {  // K ≥ 1 (a loop that may run zero times makes GCC keep the accumulators on the stack)
     V a[MV];
     for (int v = 0; v < MV; ++v) a[v] = LoadU<L>(A + static_cast<std::ptrdiff_t>(k) * lda + L * v);
     const double* b = B + static_cast<std::ptrdiff_t>(k) * bsk;
@@ -114,9 +114,12 @@ inline void TileABt(const double* A, int lda, const double* B, int bsc, int bsk,
       const V bc = Splat<L>(b[c * bsc]);
       for (int v = 0; v < MV; ++v) acc[c][v] += a[v] * bc;
     }
-  }
+  } while (++k < K);
   for (int c = 0; c < NR; ++c)
-    for (int v = 0; v < MV; ++v) StoreU<L>(C + static_cast<std::ptrdiff_t>(c) * ldc + L * v, acc[c][v]);
+    for (int v = 0; v < MV; ++v) {
+      double* p = C + static_cast<std::ptrdiff_t>(c) * ldc + L * v;
+      StoreU<L>(p, add ? acc[c][v] + LoadU<L>(p) : acc[c][v]);
+    }
 }
 
 // Rows r .. M−1 (M − r a multiple of L) of one NR-column block of C = A Bᵀ (arguments as TileABt,
