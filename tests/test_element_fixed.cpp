@@ -674,7 +674,7 @@ TEST(ElementKernels, Avx512TileShapesMatchNativeShapes) {
                       {ale::ElasticPath::kQuadrature, 7}, {ale::ElasticPath::kInvariant, 4}};
   const Mat3x32 e = RandomState(0.1, 11);
   const Mat3x32 v = 0.1 * RandomState(0.05, 12);
-  Mat3x32 de = 0.01 * RandomState(0.05, 13);
+  const Mat3x32 de = 0.01 * RandomState(0.05, 13);
   for (const Cfg& cfg : cfgs) {
     for (double beta : {0.0, 0.01}) {
       for (const Mat3x32* dep : {static_cast<const Mat3x32*>(nullptr), static_cast<const Mat3x32*>(&de)}) {
@@ -685,9 +685,10 @@ TEST(ElementKernels, Avx512TileShapesMatchNativeShapes) {
         const ale::SolidElement el(kA, kB, kSteel, o);
         const auto t = el.MakeFixedLength(kC);
         const Mat3x32* vp = beta > 0 ? &v : nullptr;
-        const std::string ctx = (cfg.path == ale::ElasticPath::kInvariant ? std::string("invariant")
-                                                                         : "quadrature " + std::to_string(cfg.quadrature)) +
-                                ", beta " + std::to_string(beta) + (dep ? ", mixed stress" : "");
+        const std::string path = cfg.path == ale::ElasticPath::kInvariant
+                                     ? std::string("invariant")
+                                     : "quadrature " + std::to_string(cfg.quadrature);
+        const std::string ctx = path + ", beta " + std::to_string(beta) + (dep ? ", mixed stress" : "");
         Vec96 f1, f2, f3, f4;
         KernelAccess::ElasticForce(el, *t, e, vp, &f1, KernelShape::kNative);
         KernelAccess::ElasticForce(el, *t, e, vp, &f2, KernelShape::kAvx512);

@@ -263,7 +263,9 @@ void StressesAndForce(const TablesView& t, const Mat3x32& e_abs, const Mat3x32* 
       for (int i = 0; i < 3; ++i) acc[3 * A + i] += P[i][0] * d0 + P[i][1] * d1 + P[i][2] * d2;
     }
     if (!out) continue;
-    const auto put = [&](double* base, int col, const V& v) { StoreU<L>(base + static_cast<std::ptrdiff_t>(col) * out->ld + p0, v); };
+    const auto put = [&](double* base, int col, const V& v) {
+      StoreU<L>(base + static_cast<std::ptrdiff_t>(col) * out->ld + p0, v);
+    };
     V wS[3][3];
     for (int k = 0; k < 3; ++k)
       for (int l = 0; l < 3; ++l) wS[k][l] = w * S[k][l];
@@ -395,8 +397,9 @@ void KernelAccess::ElasticForce(const SolidElement& el, const FixedLengthTables&
   }
   const double lambda = el.material().Lambda(), mu = el.material().Mu();
   const TablesView v = View(t, t.Dv_, t.wv_);
+  constexpr int L512 = simd::kAvx512Lanes, R512 = simd::kAvx512Registers;
   if (shape == KernelShape::kAvx512)
-    StressesAndForce<8, 32>(v, e, e_dot, nullptr, lambda, mu, beta, nullptr, f);
+    StressesAndForce<L512, R512>(v, e, e_dot, nullptr, lambda, mu, beta, nullptr, f);
   else
     StressesAndForce<simd::kLanes, simd::kRegisters>(v, e, e_dot, nullptr, lambda, mu, beta, nullptr, f);
 }
@@ -413,8 +416,9 @@ void KernelAccess::ElasticForceAndTangent(const SolidElement& el, const FixedLen
   const double lambda = el.material().Lambda(), mu = el.material().Mu();
   const TablesView v = View(t, t.Dv_, t.wv_);
   const double* w = t.weights().data();
+  constexpr int L512 = simd::kAvx512Lanes, R512 = simd::kAvx512Registers;
   if (shape == KernelShape::kAvx512)
-    QuadratureForceAndTangent<8, 32>(v, w, e, e_dot, de, lambda, mu, beta, f, K, R);
+    QuadratureForceAndTangent<L512, R512>(v, w, e, e_dot, de, lambda, mu, beta, f, K, R);
   else
     QuadratureForceAndTangent<simd::kLanes, simd::kRegisters>(v, w, e, e_dot, de, lambda, mu, beta, f, K, R);
 }

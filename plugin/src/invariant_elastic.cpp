@@ -425,8 +425,8 @@ void AddGeometric(const double* Gf, double* X) {
 // K = s (Hd ⊗ I12) X (Hd ⊗ I12)ᵀ (all 96 x 96 column-major; X is used as workspace).
 // Hd[n][χ] = (−1)^{β(n)·χ}/√8: Walsh–Hadamard butterflies over χ on the 8 block columns and the
 // 8 block rows (blocks of 12), all three stages in registers, transform index β -> node n,
-// overall factor s/8. With `symmetric` the strictly upper triangle of 8 x 8 tiles is then
-// overwritten by the transpose of the lower one (exact symmetry).
+// overall factor s/8. With `symmetric` the strict upper triangle is then overwritten by the
+// transpose of the lower one (exact symmetry).
 template <class V>
 inline void Butterfly8(V x[8]) {
   for (int h = 1; h < 8; h <<= 1)
@@ -437,10 +437,9 @@ inline void Butterfly8(V x[8]) {
       x[chi + h] = p - q;
     }
 }
-// Block-row butterflies of rows o .. o+W−1 of the 12 in every block (χ), column c -> o_col.
+// Block-row butterflies of rows off .. off+W−1 of the 12 in every block (χ): column c -> column o.
 template <int W>
-inline void RowButterfly(const double* c, double* o, int off, double f) {
-  const Tables& t = T();
+inline void RowButterfly(const Tables& t, const double* c, double* o, int off, double f) {
   simd::Vec<W> x[8];
   for (int chi = 0; chi < 8; ++chi) x[chi] = LoadU<W>(c + 12 * chi + off);
   Butterfly8(x);
@@ -464,10 +463,10 @@ void HatToNodal(double* X, double* out, double s, bool symmetric) {
     const double* c = X + col * 96;
     double* o = out + col * 96;
     if constexpr (12 % L == 0) {
-      for (int off = 0; off < 12; off += L) RowButterfly<L>(c, o, off, f);
+      for (int off = 0; off < 12; off += L) RowButterfly<L>(t, c, o, off, f);
     } else {
-      RowButterfly<8>(c, o, 0, f);
-      RowButterfly<4>(c, o, 8, f);
+      RowButterfly<8>(t, c, o, 0, f);
+      RowButterfly<4>(t, c, o, 8, f);
     }
   }
   if (symmetric) simd::MirrorLowerTiles<L>(out, 96, true);
@@ -689,8 +688,9 @@ namespace detail {
 void KernelAccess::InvariantForce(const InvariantElastic& inv, const Mat3x32& e, const Mat3x32* e_dot, double beta,
                                   Vec96* f, KernelShape shape) {
   const auto& I = *inv.impl_;
+  constexpr int L512 = simd::kAvx512Lanes, R512 = simd::kAvx512Registers;
   if (shape == KernelShape::kAvx512)
-    ForceKernel<8, 32>(I.K.p, I.gamma0, e, e_dot, beta, f);
+    ForceKernel<L512, R512>(I.K.p, I.gamma0, e, e_dot, beta, f);
   else
     ForceKernel<simd::kLanes, simd::kRegisters>(I.K.p, I.gamma0, e, e_dot, beta, f);
 }
@@ -699,8 +699,9 @@ void KernelAccess::InvariantForceAndTangent(const InvariantElastic& inv, const M
                                             double beta, Vec96* f, Mat96* K, Mat96* R, const Mat3x32* de,
                                             KernelShape shape) {
   const auto& I = *inv.impl_;
+  constexpr int L512 = simd::kAvx512Lanes, R512 = simd::kAvx512Registers;
   if (shape == KernelShape::kAvx512)
-    ForceAndTangentKernel<8, 32>(I.K.p, I.gamma0, e, e_dot, beta, f, K, R, de);
+    ForceAndTangentKernel<L512, R512>(I.K.p, I.gamma0, e, e_dot, beta, f, K, R, de);
   else
     ForceAndTangentKernel<simd::kLanes, simd::kRegisters>(I.K.p, I.gamma0, e, e_dot, beta, f, K, R, de);
 }

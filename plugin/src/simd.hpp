@@ -5,9 +5,9 @@
 // vector-extension type wider than the ISA's registers element by element through general
 // registers and the stack (vmovq/vpinsrq, measured 4–10x slower on AVX2 for 64-byte vectors);
 // the struct form keeps every part in a register. Kernels are templates over (L lanes, R
-// registers): the build uses Shape<kLanes, kRegisters>, and the shapes of an AVX-512 build
-// (Shape<8, 32>) instantiate on narrower ISAs through the struct form, so their tile logic can be
-// tested there. Register tiles are sized so that accumulators + loads + broadcasts ≤ R.
+// registers): the build uses <kLanes, kRegisters>, and the shapes of an AVX-512 build
+// (<kAvx512Lanes, kAvx512Registers>) instantiate on narrower ISAs through the struct form, so their
+// tile logic can be tested there. Register tiles are sized so that accumulators + loads + broadcasts ≤ R.
 // may_alias: the types are used to access double arrays.
 #pragma once
 
@@ -28,12 +28,8 @@ inline constexpr int kLanes = 4, kRegisters = 16;
 inline constexpr int kLanes = 2, kRegisters = 16;
 #endif
 
-template <int L, int R>
-struct Shape {
-  static constexpr int kLanes = L, kRegisters = R;
-};
-using NativeShape = Shape<kLanes, kRegisters>;
-using Avx512Shape = Shape<8, 32>;
+// Lanes and registers of an AVX-512 build: its tiles, instantiated on any ISA (tests).
+inline constexpr int kAvx512Lanes = 8, kAvx512Registers = 32;
 
 template <int W>
 struct Packed;

@@ -63,7 +63,7 @@ class InvariantElastic {
   /// F^e, K = ∂F^e/∂q_e and (if R non-null) R = ∂F^e/∂q̇_e; R is zero when damping is off
   /// (e_dot null or beta = 0). K is exactly symmetric without damping, R always. f or K may be
   /// null (skipped). No heap allocation after the first call on a thread (per-thread scratch of
-  /// ≈ 0.49 MB, allocated once).
+  /// ≈ 0.56 MB, allocated once).
   ///
   /// `de` (may be null): the last Newton increment of e, for the mixed-stress ("MIP") Newton of
   /// Magisano, Leonetti & Garcea (CMAME 2017): the geometric part 2 G δ_ij of K then uses the
