@@ -15,8 +15,9 @@
 //
 // The TangentPart benchmarks are a stage-by-stage replica of the quadrature tangent kernel of
 // plugin/src/element_elastic.cpp before its rewrite (Eigen expressions on the same tables), timing
-// each stage alone on warm data: the Eigen baseline of the register-tiled kernel. This file is compiled with the plugin's -march=native
-// (bench/CMakeLists.txt) so that the replica and the plugin use the same instruction set.
+// each stage alone on warm data: the Eigen baseline of the register-tiled kernel. This file is
+// compiled with the plugin's -march=native (bench/CMakeLists.txt) so that the replica and the
+// plugin use the same instruction set.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -123,7 +124,7 @@ double QuadForceFlops(int np, bool damped) { return np * (1297.0 + (damped ? 682
 
 // Quadrature force + tangent (CalcElasticForceAndTangent):
 //   stresses + force (+ w S kept, 9)                                1306 np
-//   per point: √w 1, √w F 9, G = (√wF) D_gᵀ 576, wμ 1, wμ C (6 entries of FFᵀ) 36   623 np
+//   per point: √w 1, √w F 9, G = (√wF) D_gᵀ 576, wμ 1, wμC (6 of FFᵀ) 36  623 np
 //   Y_g = D_g (wS)_g          2·32·3·3                                576 np
 //   Kg = Y Dᵀ, lower triangle 528 · 2·3np                            3168 np
 //   T += X Xᵀ (lower of 96 x 96): 4656 · 2np                         9312 np
