@@ -16,6 +16,7 @@
 #include "ale/quadrature.hpp"
 #include "dual.hpp"
 #include "shape_detail.hpp"
+#include "simd.hpp"
 
 namespace ale {
 namespace {
@@ -238,6 +239,26 @@ InertiaTables SolidElement::CalcInertiaTables(double c) const {
 
 namespace {
 
+// M = s A ⊗ I3 in the nodal block (M(3a+i, 3b+j) = δ_ij s A(a,b)) and zero in the h rows and
+// columns: every column written once, the xyz interleave in registers (instead of a zero fill of
+// the 98 x 98 matrix and 3072 scattered stores).
+void SetKroneckerI3(const Mat32& A, double s, Mat98* M) {
+  constexpr int L = simd::kLanes;
+  using V = simd::Vec<L>;
+  const V zero = simd::Splat<L>(0.0);
+  for (int b = 0; b < 32; ++b)
+    for (int j = 0; j < 3; ++j) {
+      double* col = M->data() + 98 * (3 * b + j);
+      for (int a = 0; a < 32; a += L) {
+        const V x = s * simd::LoadU<L>(A.data() + 32 * b + a);
+        const V v[3] = {j == 0 ? x : zero, j == 1 ? x : zero, j == 2 ? x : zero};
+        simd::Interleave3<L>(v, col + 3 * a);
+      }
+      col[96] = col[97] = 0.0;
+    }
+  M->rightCols<2>().setZero();
+}
+
 // Σ_AB X_AB u_A·v_B for 3 x 32 u, v.
 inline double Contract(const Mat32& X, const Mat3x32& u, const Mat3x32& v) { return (u.transpose() * v).cwiseProduct(X).sum(); }
 
@@ -277,10 +298,7 @@ Vec98 InertialForce(const InertiaTables::Set& s, const Mat3x32& e, const Mat3x32
 
 void SolidElement::CalcMassMatrix(const InertiaTables& t, const Vec98& q, Mat98* M) const {
   const Mat3x32 e = NodalVectors(q);
-  M->setZero();
-  for (int A = 0; A < 32; ++A)
-    for (int B = 0; B < 32; ++B)
-      for (int i = 0; i < 3; ++i) (*M)(3 * A + i, 3 * B + i) = t.value.M00(A, B);
+  SetKroneckerI3(t.value.M00, 1.0, M);
   for (int j = 0; j < 2; ++j) {
     const Mat3x32 col = e * t.value.M0[j].transpose();
     M->col(96 + j).head<96>() = Eigen::Map<const Vec96>(col.data());
@@ -294,12 +312,8 @@ void SolidElement::CalcMassTimesVectorJacobian(const InertiaTables& t, const Vec
   const Mat3x32 e = NodalVectors(q);
   const Mat3x32 ve = Eigen::Map<const Mat3x32>(v.data());
   const auto& s = t.value;
-  J->setZero();
   // nodal rows, nodal columns: Σ_j v_hj M0[j] ⊗ I
-  const Mat32 A = v[96] * s.M0[0] + v[97] * s.M0[1];
-  for (int a = 0; a < 32; ++a)
-    for (int b = 0; b < 32; ++b)
-      for (int i = 0; i < 3; ++i) (*J)(3 * a + i, 3 * b + i) = A(a, b);
+  SetKroneckerI3(v[96] * s.M0[0] + v[97] * s.M0[1], 1.0, J);
   // h rows, nodal columns
   for (int j = 0; j < 2; ++j) {
     Mat3x32 d = ve * s.M0[j];
@@ -336,11 +350,7 @@ void SolidElement::CalcInertialForce(const InertiaTables& t, const Vec98& q, con
   const double wp[3] = {hd[0] * hd[0], 2.0 * hd[0] * hd[1], hd[1] * hd[1]};
   const double dwp[2][3] = {{2.0 * hd[0], 2.0 * hd[1], 0.0}, {0.0, 2.0 * hd[0], 2.0 * hd[1]}};
   if (dFa_dq) {
-    dFa_dq->setZero();
-    const Mat32 B = wp[0] * s.M0hh[0] + wp[1] * s.M0hh[1] + wp[2] * s.M0hh[2];
-    for (int a = 0; a < 32; ++a)
-      for (int b = 0; b < 32; ++b)
-        for (int i = 0; i < 3; ++i) (*dFa_dq)(3 * a + i, 3 * b + i) = B(a, b);
+    SetKroneckerI3(wp[0] * s.M0hh[0] + wp[1] * s.M0hh[1] + wp[2] * s.M0hh[2], 1.0, dFa_dq);
     for (int j = 0; j < 2; ++j) {
       Mat3x32 d = Mat3x32::Zero();
       for (int k = 0; k < 2; ++k) d += 2.0 * hd[k] * (ed * s.Mhh[j][k].transpose());
@@ -352,11 +362,7 @@ void SolidElement::CalcInertialForce(const InertiaTables& t, const Vec98& q, con
     dFa_dq->col(kH2) = kCj[1] * dF;
   }
   if (dFa_dqdot) {
-    dFa_dqdot->setZero();
-    const Mat32 A = hd[0] * s.M0[0] + hd[1] * s.M0[1];
-    for (int a = 0; a < 32; ++a)
-      for (int b = 0; b < 32; ++b)
-        for (int i = 0; i < 3; ++i) (*dFa_dqdot)(3 * a + i, 3 * b + i) = 2.0 * A(a, b);
+    SetKroneckerI3(hd[0] * s.M0[0] + hd[1] * s.M0[1], 2.0, dFa_dqdot);
     for (int j = 0; j < 2; ++j) {
       Mat3x32 d = Mat3x32::Zero();
       for (int k = 0; k < 2; ++k) d += 2.0 * hd[k] * (e * s.Mhh[j][k]);
