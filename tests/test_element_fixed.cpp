@@ -3,6 +3,8 @@
 // consistency, compact mass, analytic uniform stretch, quadrature convergence, no heap use.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -475,7 +477,9 @@ TEST(CompactMass, IsSymmetricPositiveDefinite) {
   const auto el = MakeElement(kA, kB, 4);
   const auto t = el.MakeFixedLength(kC);
   const Eigen::MatrixXd Mc = t->compact_mass();
-  EXPECT_LT(MaxAbs(Eigen::MatrixXd(Mc - Mc.transpose())), 1e-15 * MaxAbs(Mc));
+  // M00 += w S Sᵀ rounds (w S_i) S_j and (w S_j) S_i differently: symmetric to the round-off of
+  // a 64-term sum, not bit for bit (measured 0.3 ε with AVX2, 0.6 ε with SSE2).
+  EXPECT_LT(MaxAbs(Eigen::MatrixXd(Mc - Mc.transpose())), 64 * std::numeric_limits<double>::epsilon() * MaxAbs(Mc));
   Eigen::MatrixXd M96 = Eigen::MatrixXd::Zero(96, 96);
   for (int A = 0; A < 32; ++A)
     for (int B = 0; B < 32; ++B)
@@ -530,8 +534,10 @@ TEST(CompactMass, MatchesIndependentQuadratureOfShapeProducts) {
         M += w * sh.S * sh.S.transpose();
         m0 += w * sh.S;
       }
-  EXPECT_LT(RelDiff(Eigen::MatrixXd(t->compact_mass()), M), 1e-14);
-  EXPECT_LT(RelDiff(Eigen::VectorXd(t->mass_moment()), m0), 1e-14);
+  // the reference weights (Golub–Welsch, Eigen's eigensolver) carry ~2.5 ε themselves: measured
+  // 2.4e-15; the bound of the ALE twin (test_element_ale.cpp)
+  EXPECT_LT(RelDiff(Eigen::MatrixXd(t->compact_mass()), M), 1e-13);
+  EXPECT_LT(RelDiff(Eigen::VectorXd(t->mass_moment()), m0), 1e-13);
 }
 
 // =============================================================================================
@@ -549,8 +555,10 @@ TEST(UniformStretch, GivesAnalyticStrainEnergyAndTraction) {
     for (double eta : {-0.5, 1.0})
       for (double zeta : {-1.0, 0.0, 0.77}) {
         const auto eps = el.CalcGreenStrain(kC, e, xi, eta, zeta);
-        for (int k = 0; k < 3; ++k) EXPECT_NEAR(eps(k), Ed(k), 1e-14);
-        for (int k = 3; k < 6; ++k) EXPECT_NEAR(eps(k), 0.0, 1e-14);
+        // F = e D is a 32-term sum with cancellation: round-off ~1e-15 (measured 1.9e-15 AVX2,
+        // 2.1e-15 SSE2); a wrong strain is off by >= 1e-6
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(eps(k), Ed(k), 1e-13);
+        for (int k = 3; k < 6; ++k) EXPECT_NEAR(eps(k), 0.0, 1e-13);
       }
   const double lam = kSteel.Lambda(), mu = kSteel.Mu(), V = kA * kB * kC;
   const double tr = Ed.sum();
