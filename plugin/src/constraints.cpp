@@ -39,6 +39,23 @@ std::unique_ptr<RigidPlate> RigidPlate::Attach(Model* model, int body, int layer
   return c;
 }
 
+bool RigidPlate::CanRemapCoordinates(const std::vector<int>& m) const {
+  const auto kept = [&](int first, int count) {
+    for (int i = first; i < first + count; ++i)
+      if (i < 0 || i >= static_cast<int>(m.size()) || m[i] < 0 || m[i] - m[first] != i - first) return false;
+    return true;
+  };
+  if (!kept(plate_, 12)) return false;
+  for (int n : nodes_)
+    if (!kept(n, 9)) return false;
+  return true;
+}
+
+void RigidPlate::RemapCoordinates(const std::vector<int>& m) {
+  plate_ = m[plate_];
+  for (int& n : nodes_) n = m[n];
+}
+
 int RigidPlate::max_coordinate() const {
   int m = plate_ + 11;
   for (int n : nodes_) m = std::max(m, n + 8);

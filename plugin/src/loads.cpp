@@ -95,3 +95,15 @@ void PlateMoment::Add(const Eigen::VectorXd& q, double factor, Eigen::VectorXd* 
 double PlateMoment::Potential(const Eigen::VectorXd&, double) const { return std::numeric_limits<double>::quiet_NaN(); }
 
 }  // namespace ale
+
+namespace ale {
+
+bool PlateMoment::CanRemapCoordinates(const std::vector<int>& m) const {
+  for (int i = directors_; i < directors_ + 9; ++i)
+    if (i < 0 || i >= static_cast<int>(m.size()) || m[i] < 0 || m[i] - m[directors_] != i - directors_) return false;
+  return true;
+}
+
+void PlateMoment::RemapCoordinates(const std::vector<int>& m) { directors_ = m[directors_]; }
+
+}  // namespace ale

@@ -9,6 +9,7 @@
 
 #include "ale/errors.hpp"
 #include "ale/shape_functions.hpp"
+#include "model_body.hpp"
 
 namespace ale {
 
@@ -18,24 +19,6 @@ void BodyOptions::Validate() const {
   ThrowIfNotFinite("ale::BodyOptions", "mass_damping", mass_damping);
   ThrowIfNot(mass_damping >= 0.0, "ale::BodyOptions", "mass_damping", mass_damping, "must be >= 0 [1/s]");
 }
-
-struct Model::Body {
-  BoxMesh mesh;
-  SolidElement element;
-  BodyOptions options;
-  int offset = 0;
-  // Fixed-length tables shared by elements of (numerically) the same length.
-  std::vector<std::shared_ptr<const FixedLengthTables>> tables;
-  std::vector<const FixedLengthTables*> element_table;  // null for ALE elements
-  Body(const BoxMeshSpec& s, const BodyOptions& o)
-      : mesh(s), element(mesh.element_a(), mesh.element_b(), o.material, o.element), options(o) {}
-  const FixedLengthTables* TableFor(double c) {
-    for (const auto& t : tables)
-      if (std::abs(t->c() - c) <= 1e-12 * c) return t.get();
-    tables.push_back(element.MakeFixedLength(c));
-    return tables.back().get();
-  }
-};
 
 namespace {
 void ThrowIfBadBody(const char* where, int body, int num_bodies) {

@@ -28,6 +28,8 @@ class RigidPlate : public Constraint {
   void Evaluate(const Eigen::VectorXd& q, double t, Eigen::Ref<Eigen::VectorXd> phi, Triplets* jac) const override;
   void AddMultiplierHessian(const Eigen::VectorXd& q, const Eigen::Ref<const Eigen::VectorXd>& lambda, double scale,
                             Triplets* H) const override;
+  bool CanRemapCoordinates(const std::vector<int>& old_to_new) const override;
+  void RemapCoordinates(const std::vector<int>& old_to_new) override;
 
   int position_index() const { return plate_; }       ///< global index of p
   int directors_index() const { return plate_ + 3; }  ///< global index of d1

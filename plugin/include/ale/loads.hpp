@@ -33,6 +33,8 @@ class PlateMoment : public Load {
   void Add(const Eigen::VectorXd& q, double factor, Eigen::VectorXd* Q, Triplets* dQ) const override;
   double Potential(const Eigen::VectorXd&, double) const override;
   bool symmetric_tangent() const override { return false; }
+  bool CanRemapCoordinates(const std::vector<int>& old_to_new) const override;
+  void RemapCoordinates(const std::vector<int>& old_to_new) override;
 
  private:
   int directors_;

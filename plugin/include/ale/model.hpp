@@ -54,6 +54,13 @@ class Constraint {
                                     double scale, Triplets* H) const {
     (void)q, (void)lambda, (void)scale, (void)H;
   }
+  /// A renumbering of the global coordinates (Model::RemeshBody): old_to_new[i] is the new index
+  /// of old coordinate i, −1 if it was removed. Whether the constraint can follow it: the
+  /// default says yes only when every coordinate up to max_coordinate() stays where it was.
+  /// Constraints that keep global indices override both functions.
+  virtual bool CanRemapCoordinates(const std::vector<int>& old_to_new) const;
+  /// Follows the renumbering (called only after CanRemapCoordinates said yes).
+  virtual void RemapCoordinates(const std::vector<int>& old_to_new) { (void)old_to_new; }
 };
 
 /// External load Q(q) (global coordinates), scaled by the load factor.
@@ -66,6 +73,11 @@ class Load {
   virtual bool symmetric_tangent() const { return true; }
   /// Potential energy (−work) for conservative loads; NaN for non-conservative ones.
   virtual double Potential(const Eigen::VectorXd& q, double factor) const = 0;
+  /// A renumbering of the global coordinates (see Constraint::CanRemapCoordinates). The defaults
+  /// accept it and do nothing: right for loads that locate themselves by body and material point
+  /// (PointForce); loads that keep global indices override both.
+  virtual bool CanRemapCoordinates(const std::vector<int>& old_to_new) const { return (void)old_to_new, true; }
+  virtual void RemapCoordinates(const std::vector<int>& old_to_new) { (void)old_to_new; }
 };
 
 struct Energies {
@@ -102,6 +114,20 @@ class Model : public DaeSystem {
   /// Builds the unknown numbering, sparsity pattern and per-length tables. Call after building
   /// and after every change of kinds; solvers call it when needed.
   void Finalize();
+
+  /// Changes the node layers of `body` in place (boundary-element insertion and removal, seed
+  /// §3): layer l of the new mesh continues old layer layer_source[l] (its nodes' 12 coordinates,
+  /// its material coordinate, their rates, kinds and prescriptions), or is new (−1): a new layer
+  /// sits at material coordinate layer_h[l] (fixed, at rest in h), and its nodes take the current
+  /// field at their material points — positions and slopes, the material velocity (with the
+  /// material-coordinate terms of ALE elements) and, for `qdd` and `a_pseudo` (global layout,
+  /// either may be null), the interpolated field. Surviving layers must keep their order.
+  /// Other bodies, extra coordinates, prescriptions, constraints and loads follow the new
+  /// numbering (Constraint/Load::RemapCoordinates). Returns the new index of every old global
+  /// coordinate (−1: removed); the model is finalized again. Throws ale::InvalidArgument for
+  /// bad input (nothing is changed then).
+  std::vector<int> RemeshBody(int body, const std::vector<double>& layer_h, const std::vector<int>& layer_source,
+                              Eigen::VectorXd* qdd = nullptr, Eigen::VectorXd* a_pseudo = nullptr);
   bool finalized() const { return finalized_; }
 
   // ---------------- access ----------------
