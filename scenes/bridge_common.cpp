@@ -7,7 +7,6 @@
 #include <Eigen/Geometry>
 
 #include "ale/loads.hpp"
-#include "ale/remesh.hpp"
 #include "run_output.hpp"
 #include "ale/static_solver.hpp"
 #include "scene_common.hpp"
@@ -72,57 +71,6 @@ bridge::StepperOptions StepperOptionsFrom(const ParamSet& p) {
   o.integrator.newton = NewtonOptionsFrom(p);
   o.max_step = p.real("dt");
   return o;
-}
-
-void BoundaryRemesh::operator()(bridge::RemeshRequest& req) {
-  const Model& m = *req.model;
-  const BoxMesh& mesh = m.mesh(0);
-  const int n = mesh.num_layers();
-  std::vector<double> h(n);
-  for (int l = 0; l < n; ++l) h[l] = m.q()[m.body_offset(0) + mesh.layer_coordinate(l)];
-  const double lb = h[n - 1] - h[n - 2];
-  std::vector<double> nl = h;
-  std::vector<int> src;
-  Event e;
-  if (lb > L_max) {
-    nl.insert(nl.end() - 1, h[n - 2] + nominal);
-    for (int l = 0; l < n - 1; ++l) src.push_back(l);
-    src.push_back(-1);
-    src.push_back(n - 1);
-    e.kind = "insert";
-    e.detail = "boundary element of " + FormatReal(lb) + " m split at h = " + FormatReal(h[n - 2] + nominal);
-  } else if (lb < L_min && n > 3) {
-    nl.erase(nl.end() - 2);
-    for (int l = 0; l < n - 2; ++l) src.push_back(l);
-    src.push_back(n - 1);
-    e.kind = "remove";
-    e.detail = "boundary element of " + FormatReal(lb) + " m merged with its neighbour (layer at h = " +
-               FormatReal(h[n - 2]) + " removed)";
-  } else {
-    return;
-  }
-  auto next = build(nl);
-  const TransferHistory th = TransferBodyState(m, TransferHistory{req.qdd, req.a_pseudo}, 0, src, next.get());
-  next->Finalize();
-  if (e.kind == "remove") {
-    // Relax the layer before the guide and the guide layer's axial slopes (RelaxCoordinates).
-    const BoxMesh& nm = next->mesh(0);
-    const int last = nm.num_layers() - 1;
-    std::vector<int> coords;
-    for (int node : nm.LayerNodes(last - 1))
-      for (int k = 0; k < 12; ++k) coords.push_back(next->body_offset(0) + nm.node_coordinate(node, k));
-    for (int node : nm.LayerNodes(last))
-      for (int k = 9; k < 12; ++k) coords.push_back(next->body_offset(0) + nm.node_coordinate(node, k));
-    RelaxCoordinates(next.get(), req.t, coords);
-  }
-  // Same instant, same rigid state: the jump is the flexible bodies' energy.
-  max_energy_jump = std::max(max_energy_jump, std::abs(next->CalcEnergies().total() - m.CalcEnergies().total()));
-  req.new_model = std::move(next);
-  req.new_qdd = th.qdd;
-  req.new_a_pseudo = th.a_pseudo;
-  e.t = req.t;
-  e.n_elements = static_cast<int>(nl.size()) - 1;
-  if (rec) rec->AddEvent(e);
 }
 
 double SmoothSpinUpMotion::Eval(double t, int k) const {
@@ -249,6 +197,22 @@ void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBody
     rec.Frame(stepper.getTime(), src);
   };
   double max_pos = 0, max_slope = 0;
+  // the boundary-element events of the variable-length bodies, recorded as they happen
+  std::vector<size_t> recorded(flex.getNumVariableLengthBodies(), 0);
+  const auto record_events = [&] {
+    for (int i = 0; i < flex.getNumVariableLengthBodies(); ++i) {
+      const auto& ev = flex.getVariableLengthBody(i).events();
+      for (; recorded[i] < ev.size(); ++recorded[i]) {
+        const RemeshEvent& r = ev[recorded[i]];
+        Event e;
+        e.t = r.t;
+        e.kind = r.name();
+        e.n_elements = r.elements;
+        e.detail = r.Describe();
+        rec.AddEvent(e);
+      }
+    }
+  };
   row();
   frame();
   const double dt = p.real("dt"), t_end = t_end_arg >= 0 ? t_end_arg : p.real("t_end"), t0 = stepper.getTime();
@@ -270,6 +234,7 @@ void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBody
       row();
       throw std::runtime_error(sr.message);
     }
+    record_events();
     max_pos = std::max(max_pos, stepper.getCouplingPositionError());
     max_slope = std::max(max_slope, stepper.getCouplingSlopeError());
     if (k % every == 0 || k == nsteps) row();

@@ -52,18 +52,6 @@ class SmoothSpinUpMotion : public SimTK::Motion::Custom::Implementation {
   double omega_, T_;
 };
 
-/// Boundary elements at the body's last layer (the exit guide), seed §3, Fig. 2: after a step the
-/// last element is split at h_prev + nominal when longer than L_max, or merged with its neighbour
-/// when shorter than L_min (at least two elements are kept); `build` makes the model for a layer
-/// list; state and history move over with TransferBodyState. Events go to the recorder.
-struct BoundaryRemesh {
-  double L_max = 0.9, L_min = 0.3, nominal = 0.6;
-  std::function<std::unique_ptr<Model>(const std::vector<double>& layers)> build;
-  Recorder* rec = nullptr;
-  double max_energy_jump = 0.0;  ///< |ΔE| of the flexible energy at an event [J]
-  void operator()(bridge::RemeshRequest& req);
-};
-
 /// E_kin, E_strain, E_grav, E_total, E_damp of the coupled system (rigid kinetic and potential
 /// energies from Simbody, flexible ones from the model; E_damp = 0: these scenes have no damping).
 std::vector<double> CoupledEnergyValues(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,

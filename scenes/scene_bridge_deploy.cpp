@@ -11,51 +11,13 @@
 #include "ale/bridge/flexible_body_subsystem.hpp"
 #include "ale/bridge/generalized_alpha_stepper.hpp"
 #include "ale/momentum.hpp"
-#include "ale/remesh.hpp"
+#include "ale/variable_length_body.hpp"
 #include "bridge_common.hpp"
 #include "run_output.hpp"
 #include "scene_common.hpp"
 
 namespace ale::scenes {
 namespace {
-
-struct HubDeployConfig {
-  double width = 0.154, thickness = 0.00952;
-  Material mat;
-  ElementOptions element;
-  int threads = 1;  // of the element loop of every model built (scene parameter `threads`)
-  double L0 = 1.8, speed = 0.1, L_max = 0.9, nominal = 0.6;
-};
-
-/// The beam outside the hub: tip (h = 0) at x = layers.back(), hub layer (the last) at the origin;
-/// width along Z, thickness along Y (in the plane of rotation). The hub layer's h is prescribed
-/// L0 + v t; its nodes are held by the exit-guide coupling (not fixed in the model).
-std::unique_ptr<Model> BuildBeam(const HubDeployConfig& c, const std::vector<double>& layers) {
-  auto m = std::make_unique<Model>();
-  m->SetThreads(c.threads);
-  BoxMeshSpec ms;
-  ms.width = c.width;
-  ms.height = c.thickness;
-  ms.elements = static_cast<int>(layers.size()) - 1;
-  ms.h0 = 0.0;
-  ms.length = layers.back();
-  ms.layer_h = layers;
-  ms.placement.origin = Vec3(layers.back(), 0, 0);
-  ms.placement.R.col(0) = Vec3::UnitZ();
-  ms.placement.R.col(1) = Vec3::UnitY();
-  ms.placement.R.col(2) = -Vec3::UnitX();
-  BodyOptions bo;
-  bo.material = c.mat;
-  bo.element = c.element;
-  m->AddBody(ms, bo);
-  const double L0 = c.L0, v = c.speed;
-  m->Prescribe(m->mesh(0).layer_coordinate(m->mesh(0).num_layers() - 1), [L0, v](double t, double* q, double* qd, double* qdd) {
-    *q = L0 + v * t;
-    *qd = v;
-    *qdd = 0.0;
-  });
-  return m;
-}
 
 class HubDeployScene : public Scene {
  public:
@@ -102,29 +64,35 @@ class HubDeployScene : public Scene {
   }
 
   void Run(const ParamSet& p, Recorder& rec) override {
-    HubDeployConfig c;
-    c.width = p.real("width");
-    c.thickness = p.real("thickness");
-    c.mat = Material{p.real("E"), p.real("nu"), p.real("rho")};
-    c.element = ElementOptionsFrom(p);
-    c.threads = ThreadsFrom(p);
-    c.L0 = p.real("L_start");
-    c.speed = p.real("speed");
-    c.L_max = p.real("L_max");
-    c.nominal = p.real("nominal");
-    const double L_total = p.real("L_total");
-    const int n0 = p.integer("elements");
-    if (c.L0 > L_total)
-      throw ParameterError("parameter 'L_start' = " + FormatReal(c.L0) + " exceeds 'L_total' = " + FormatReal(L_total) +
+    VariableLengthBodySpec spec;
+    spec.width = p.real("width");          // along the pin axis Z
+    spec.thickness = p.real("thickness");  // in the plane of rotation
+    spec.axis = Vec3::UnitX();
+    spec.thickness_direction = Vec3::UnitY();
+    spec.options.material = Material{p.real("E"), p.real("nu"), p.real("rho")};
+    spec.options.element = ElementOptionsFrom(p);
+    spec.length = p.real("L_start");
+    spec.total_length = p.real("L_total");
+    spec.elements = p.integer("elements");
+    const double speed = p.real("speed");
+    spec.law = MaterialLaw::ConstantSpeed(speed);
+    spec.policy.max_length = p.real("L_max");
+    spec.policy.nominal = p.real("nominal");
+    const double L0 = spec.length, L_total = spec.total_length, L_max = spec.policy.max_length;
+    const double nominal = spec.policy.nominal;
+    const int n0 = spec.elements;
+    if (L0 > L_total)
+      throw ParameterError("parameter 'L_start' = " + FormatReal(L0) + " exceeds 'L_total' = " + FormatReal(L_total) +
                            " [m]");
-    if (c.nominal >= c.L_max)
-      throw ParameterError("parameters 'nominal' = " + FormatReal(c.nominal) + " and 'L_max' = " + FormatReal(c.L_max) +
+    if (nominal >= L_max)
+      throw ParameterError("parameters 'nominal' = " + FormatReal(nominal) + " and 'L_max' = " + FormatReal(L_max) +
                            " must satisfy nominal < L_max (else a split leaves an element that splits again) [m]");
-    if (c.L0 / n0 > c.L_max)
-      throw ParameterError("parameters 'L_start' / 'elements' = " + FormatReal(c.L0) + " / " + std::to_string(n0) +
-                           " give elements longer than 'L_max' = " + FormatReal(c.L_max) + " [m]");
+    if (L0 / n0 > L_max)
+      throw ParameterError("parameters 'L_start' / 'elements' = " + FormatReal(L0) + " / " + std::to_string(n0) +
+                           " give elements longer than 'L_max' = " + FormatReal(L_max) + " [m]");
+    spec.policy.min_length = 1e-6 * std::min(nominal, L_max - nominal);  // deploying: no merges
     double t_end = p.real("t_end");
-    if (t_end == 0.0) t_end = (L_total - c.L0) / c.speed;
+    if (t_end == 0.0) t_end = (L_total - L0) / speed;
 
     SimTK::MultibodySystem system;
     SimTK::SimbodyMatterSubsystem matter(system);
@@ -139,33 +107,21 @@ class HubDeployScene : public Scene {
     std::unique_ptr<SimTK::Motion::Custom> motion;
     if (driven) motion = std::make_unique<SimTK::Motion::Custom>(hub, new SmoothSpinUpMotion(w0, p.real("hub_spin_up")));
 
-    std::vector<double> layers(n0 + 1);
-    for (int l = 0; l <= n0; ++l) layers[l] = c.L0 * l / n0;
-    std::shared_ptr<Model> first(BuildBeam(c, layers));
-    const double w_start = driven ? (p.real("hub_spin_up") > 0 ? 0.0 : w0) : w0;
-    if (w_start != 0.0) SetRigidRotationVelocity(first.get(), 0, Vec3(0, 0, w_start));
-    flex.replaceModel(first);
-    flex.addExitGuide(0, -1, hub);
+    flex.updModel().SetThreads(ThreadsFrom(p));
+    flex.addVariableLengthBody(spec, hub);  // exit at the hub's origin, along +X
     SimTK::State s = system.realizeTopology();
     if (!driven) hub.setOneU(s, 0, w0);
 
     bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
     stepper.initialize(s);
-    const double rhoA = c.mat.rho * c.width * c.thickness;
+    const double rhoA = spec.options.material.rho * spec.width * spec.thickness;
     double max_mass_err = 0;
-    BoundaryRemesh remesh;
-    remesh.L_max = c.L_max;
-    remesh.L_min = 0.0;  // deploying: no merges
-    remesh.nominal = c.nominal;
-    remesh.build = [&c](const std::vector<double>& layers) { return BuildBeam(c, layers); };
-    remesh.rec = &rec;
-    stepper.setEventHook([&remesh](bridge::RemeshRequest& req) { remesh(req); });
 
-    BeamSensors tip;
-    tip.width = c.width;
-    tip.height = c.thickness;
+    BeamSensors tip;  // the mesh's local x is the thickness direction (+Y at t = 0)
+    tip.width = spec.thickness;
+    tip.height = spec.width;
     tip.axis0 = -Vec3::UnitX();
-    tip.d1_0 = Vec3::UnitZ();
+    tip.d1_0 = Vec3::UnitY();
     const auto Lz = [&] {
       const SimTK::SpatialVec mom = matter.calcSystemMomentumAboutGroundOrigin(stepper.getState());
       return mom[0][2] + CalcAngularMomentum(flex.getModel(), Vec3::Zero()).z();
@@ -195,7 +151,9 @@ class HubDeployScene : public Scene {
     RunCoupled(system, flex, stepper, p, rec, sensors, names, t_end);
     rec.SetResult("Lz0", Lz0);
     rec.SetResult("max_Lz_drift_rel", max_dL / std::max(std::abs(Lz0), 1e-300));
-    rec.SetResult("max_remesh_energy_jump_J", remesh.max_energy_jump);
+    double max_jump = 0;
+    for (const RemeshEvent& e : flex.getVariableLengthBody(0).events()) max_jump = std::max(max_jump, std::abs(e.energy_jump()));
+    rec.SetResult("max_remesh_energy_jump_J", max_jump);
     rec.SetResult("max_mass_error_kg", max_mass_err);
   }
 };

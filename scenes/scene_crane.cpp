@@ -2,7 +2,9 @@
 // strip that is hoisted through an exit guide at the tip of a rigid boom; the boom slews about
 // the vertical axis (a Simbody pin driven by a smooth spin-up law), so the payload swings out
 // and lags behind. The strip's length below the guide changes at the hoisting speed; boundary
-// elements at the guide are merged below L_min (hoisting) or split above L_max (lowering).
+// elements at the guide are merged below L_min (hoisting) or split above L_max (lowering). The
+// strip is one call of the bridge (FlexibleBodySubsystem::addVariableLengthBody) with a hoisting
+// law; the library remeshes it inside the stepper.
 #include <cmath>
 #include <memory>
 
@@ -17,10 +19,6 @@ namespace ale::scenes {
 namespace {
 
 struct CraneConfig {
-  double width = 0.05, thickness = 0.005;
-  Material mat;
-  ElementOptions element;
-  int threads = 1;  // of the element loop of every model built (scene parameter `threads`)
   double L0 = 3, hoist = 0.1, ramp = 1, boom_length = 2, boom_height = 4;
   /// Hoisted length s(t), its rate and acceleration: the speed ramps up smoothly over `ramp`
   /// (v(t) = v (1 − cos(π t / ramp)) / 2), then stays at v.
@@ -37,37 +35,6 @@ struct CraneConfig {
     *sdd = 0.5 * hoist * w * std::sin(w * t);
   }
 };
-
-/// The strip: payload end (h = 0) at the bottom, guide layer (the last) at the boom tip; h grows
-/// upwards. Width along Z, thickness along X. The guide layer's h is prescribed L0 − s(t).
-std::unique_ptr<Model> BuildStrip(const CraneConfig& c, const std::vector<double>& layers) {
-  auto m = std::make_unique<Model>();
-  m->SetThreads(c.threads);
-  BoxMeshSpec ms;
-  ms.width = c.width;
-  ms.height = c.thickness;
-  ms.elements = static_cast<int>(layers.size()) - 1;
-  ms.h0 = 0.0;
-  ms.length = layers.back();
-  ms.layer_h = layers;
-  ms.placement.origin = Vec3(c.boom_length, c.boom_height - layers.back(), 0);
-  ms.placement.R.col(0) = Vec3::UnitZ();
-  ms.placement.R.col(1) = Vec3::UnitX();
-  ms.placement.R.col(2) = Vec3::UnitY();
-  BodyOptions bo;
-  bo.material = c.mat;
-  bo.element = c.element;
-  m->AddBody(ms, bo);
-  m->SetGravity(Vec3(0, -9.81, 0));
-  m->Prescribe(m->mesh(0).layer_coordinate(m->mesh(0).num_layers() - 1), [c](double t, double* q, double* qd, double* qdd) {
-    double s, sd, sdd;
-    c.Hoist(t, &s, &sd, &sdd);
-    *q = c.L0 - s;
-    *qd = -sd;
-    *qdd = -sdd;
-  });
-  return m;
-}
 
 class CraneScene : public Scene {
  public:
@@ -111,11 +78,6 @@ class CraneScene : public Scene {
 
   void Run(const ParamSet& p, Recorder& rec) override {
     CraneConfig c;
-    c.width = p.real("width");
-    c.thickness = p.real("thickness");
-    c.mat = Material{p.real("E"), p.real("nu"), p.real("rho")};
-    c.element = ElementOptionsFrom(p);
-    c.threads = ThreadsFrom(p);
     c.L0 = p.real("L_start");
     c.hoist = p.real("hoist_speed");
     c.ramp = p.real("hoist_ramp");
@@ -173,24 +135,35 @@ class CraneScene : public Scene {
     payload_body.addDecoration(SimTK::Transform(), SimTK::DecorativeBrick(SimTK::Vec3(a / 2)).setColor(SimTK::Blue));
     SimTK::MobilizedBody::Free payload(matter.Ground(), SimTK::Transform(), payload_body, SimTK::Transform());
 
-    std::vector<double> layers(n0 + 1);
-    for (int l = 0; l <= n0; ++l) layers[l] = c.L0 * l / n0;
-    flex.replaceModel(std::shared_ptr<Model>(BuildStrip(c, layers)));
-    flex.addFaceClamp(0, 0, payload);  // the strip's lower face on the payload's top
-    flex.addExitGuide(0, -1, boom);
+    // The strip leaves the guide at the boom tip downwards (−Y), payload end at h = 0; its width
+    // along Z, its thickness along X (the swing bends it this way); h below the guide is
+    // L_start − s(t), s the hoisted length.
+    VariableLengthBodySpec spec;
+    spec.width = p.real("width");
+    spec.thickness = p.real("thickness");
+    spec.axis = -Vec3::UnitY();
+    spec.thickness_direction = Vec3::UnitX();
+    spec.options.material = Material{p.real("E"), p.real("nu"), p.real("rho")};
+    spec.options.element = ElementOptionsFrom(p);
+    spec.length = c.L0;
+    spec.elements = n0;
+    spec.policy.max_length = L_max;
+    spec.policy.min_length = L_min;
+    spec.policy.nominal = nominal;
+    spec.law = MaterialLaw::FromFunction([c](double t, double* dh, double* dhd, double* dhdd) {
+      c.Hoist(t, dh, dhd, dhdd);
+      *dh = -*dh, *dhd = -*dhd, *dhdd = -*dhdd;
+    });
+    flex.updModel().SetThreads(ThreadsFrom(p));
+    flex.updModel().SetGravity(Vec3(0, -9.81, 0));
+    const int strip = flex.getVariableLengthBody(
+        flex.addVariableLengthBody(spec, boom, SimTK::Transform(SimTK::Vec3(c.boom_length, c.boom_height, 0)))).body();
+    flex.addFaceClamp(strip, 0, payload);  // the strip's lower face on the payload's top
     SimTK::State s = system.realizeTopology();
     payload.setQToFitTranslation(s, SimTK::Vec3(c.boom_length, c.boom_height - c.L0 - a / 2, 0));
 
     bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
     stepper.initialize(s);
-    BoundaryRemesh remesh;
-    remesh.L_max = L_max;
-    remesh.L_min = L_min;
-    remesh.nominal = nominal;
-    remesh.build = [&c](const std::vector<double>& l) { return BuildStrip(c, l); };
-    remesh.rec = &rec;
-    stepper.setEventHook([&remesh](bridge::RemeshRequest& req) { remesh(req); });
-
     const auto sensors = [&] {
       const SimTK::State& st = stepper.getState();
       const Model& m = flex.getModel();
@@ -201,11 +174,11 @@ class CraneScene : public Scene {
       const SimTK::Vec3 d = pp - g;
       const double swing = std::atan2(std::sqrt(d[0] * d[0] + d[2] * d[2]), -d[1]);
       const double len = m.q()[m.mesh(0).layer_coordinate(m.mesh(0).num_layers() - 1)];
-      // The guide's vertical reaction on the strip (the coupling rows of the guide's nodes).
+      // The guide's vertical reaction on the strip (the coupling rows of the guide's nodes: the
+      // exit guide is the first coupling).
       const Eigen::VectorXd lam = stepper.getCouplingMultipliers();
-      const int per_face = 9 * m.mesh(0).nodes_per_layer();
       double fy = 0;
-      for (int k = 0; k < m.mesh(0).nodes_per_layer(); ++k) fy -= lam[per_face + 9 * k + 1];
+      for (int k = 0; k < m.mesh(0).nodes_per_layer(); ++k) fy -= lam[9 * k + 1];
       std::vector<double> v{pp[0], pp[1], pp[2], swing, th, len, double(m.mesh(0).num_elements()), m.BodyMass(0), fy};
       for (double x : CoupledEnergyValues(system, flex, st)) v.push_back(x);
       v.push_back(stepper.getCouplingPositionError());
@@ -216,7 +189,9 @@ class CraneScene : public Scene {
     for (const auto& n : EnergyNames()) names.push_back(n);
     names.push_back("coupling_error");
     RunCoupled(system, flex, stepper, p, rec, sensors, names);
-    rec.SetResult("max_remesh_energy_jump_J", remesh.max_energy_jump);
+    double max_jump = 0;
+    for (const RemeshEvent& e : flex.getVariableLengthBody(0).events()) max_jump = std::max(max_jump, std::abs(e.energy_jump()));
+    rec.SetResult("max_remesh_energy_jump_J", max_jump);
   }
 };
 

@@ -71,9 +71,32 @@ void CoupledDae::Build(const SimTK::State& s) {
   for (int i = 0; i < nf_; ++i) flex_unknown_[m.unknown_to_global()[i]] = i;
   ties_.clear();
   mc_ = 0;
+  reels_.clear();
   for (int ci = 0; ci < flex_.getNumCouplings(); ++ci) {
     const Coupling& c = flex_.getCoupling(ci);
     const BoxMesh& mesh = m.mesh(c.body);
+    if (c.kind == Coupling::Kind::kReel) {
+      const SimTK::MobilizedBody& drum = matter_.getMobilizedBody(c.mobod);
+      if (drum.getNumU(s_) < 1 || drum.getNumQ(s_) != drum.getNumU(s_))
+        throw InvalidArgument(std::string(where) + ": " + c.name +
+                              ": the drum's mobilizer must have q̇ = u (a pin, a slider); it has " +
+                              std::to_string(drum.getNumQ(s_)) + " q and " + std::to_string(drum.getNumU(s_)) + " u");
+      Reel r;
+      r.mobod = c.mobod;
+      r.h = m.body_offset(c.body) + mesh.layer_coordinate(mesh.num_layers() - 1);
+      if (flex_unknown_[r.h] < 0)
+        throw InvalidArgument(std::string(where) + ": " + c.name +
+                              ": the exit's material coordinate is not free (the body's law must be MaterialLaw::Free())");
+      r.u = drum.getFirstUIndex(s_);
+      r.free_k = u_to_free_[r.u];
+      r.radius = c.radius;
+      r.h0 = m.q()[r.h];
+      r.q0 = drum.getOneQ(s_, 0);
+      r.row = mc_;
+      mc_ += 1;
+      reels_.push_back(r);
+      continue;
+    }
     const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(c.mobod);
     const SimTK::Transform X_GB = mb.getBodyTransform(s_);
     std::vector<int> nodes;
@@ -184,7 +207,7 @@ Eigen::VectorXd CoupledDae::RigidResidual(const Eigen::VectorXd& a, const Eigen:
   }
   system_.realize(s_, Stage::Dynamics);
   SimTK::Vector_<SimTK::SpatialVec> fBody = system_.getRigidBodyForces(s_, Stage::Dynamics);
-  const SimTK::Vector& fMob = system_.getMobilityForces(s_, Stage::Dynamics);
+  SimTK::Vector fMob = system_.getMobilityForces(s_, Stage::Dynamics);
   const int nu = s_.getNU();
   SimTK::Vector udot(nu, 0.0), lam(ms_, 0.0), res;
   for (int k = 0; k < nr_; ++k) udot[free_u_[k]] = a[k];
@@ -208,6 +231,7 @@ Eigen::VectorXd CoupledDae::RigidResidual(const Eigen::VectorXd& a, const Eigen:
       mb.applyBodyTorque(s_, (R * t.ax_B) % lx + (R * t.ay_B) % ly, fBody);
     }
   }
+  for (const Reel& rl : reels_) fMob[rl.u] += rl.radius * lam_c[rl.row];  // reaction of Φ: −Φ_qᵀλ applied
   matter_.calcResidualForce(s_, fMob, fBody, udot, lam, res);
   Eigen::VectorXd r(nr_);
   for (int k = 0; k < nr_; ++k) r[k] = res[free_u_[k]];
@@ -218,6 +242,11 @@ Eigen::VectorXd CoupledDae::RigidResidual(const Eigen::VectorXd& a, const Eigen:
 void CoupledDae::CouplingRows(const SimTK::State& st, const Eigen::VectorXd& qf, Eigen::Ref<Eigen::VectorXd> phi_c,
                               std::vector<Eigen::Triplet<double>>* jac) const {
   const int row0 = nf_ + nr_ + mf_ + ms_;
+  for (const Reel& rl : reels_) {
+    const double q = matter_.getMobilizedBody(rl.mobod).getOneQ(st, 0);
+    phi_c[rl.row] = (qf[rl.h] - rl.h0) - rl.radius * (q - rl.q0);
+    if (jac && rl.free_k >= 0) jac->emplace_back(row0 + rl.row, nf_ + rl.free_k, -rl.radius);
+  }
   SimTK::RowVector_<SimTK::SpatialVec> JF;
   for (const Tie& t : ties_) {
     const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(t.mobod);
@@ -284,6 +313,7 @@ void CoupledDae::Evaluate(double t, const Eigen::VectorXd& z, const Eigen::Vecto
       const int uf = flex_unknown_[tie.coord + k];
       rf[uf] += lam_c[tie.row + k];
     }
+  for (const Reel& rl : reels_) rf[flex_unknown_[rl.h]] += lam_c[rl.row];
   if (r) {
     r->resize(n);
     r->head(nf_) = rf;
@@ -310,6 +340,11 @@ void CoupledDae::Evaluate(double t, const Eigen::VectorXd& z, const Eigen::Vecto
       extra_.emplace_back(row_c + tie.row + k, uf, 1.0);
       extra_.emplace_back(uf, row_c + tie.row + k, 1.0);
     }
+  for (const Reel& rl : reels_) {
+    const int uf = flex_unknown_[rl.h];
+    extra_.emplace_back(row_c + rl.row, uf, 1.0);
+    extra_.emplace_back(uf, row_c + rl.row, 1.0);
+  }
   if (ms_ > 0) {
     SimTK::Matrix G;
     matter_.calcG(s_, G);
@@ -421,6 +456,7 @@ void CoupledDae::CouplingErrors(double* position, double* slope) const {
   for (const Tie& t : ties_)
     for (int k = 0; k < (t.slopes ? 9 : 3); ++k)
       (k < 3 ? *position : *slope) = std::max(k < 3 ? *position : *slope, std::abs(phi[t.row + k]));
+  for (const Reel& rl : reels_) *position = std::max(*position, std::abs(phi[rl.row]));
 }
 
 double CoupledDae::SimbodyConstraintError() const {

@@ -18,7 +18,9 @@
 // Coupling rows (exact, position level), for a node tied to body B:
 //   Φ = r − (p_B + R_B s)          (3 rows; Jacobian +I on r, −J_station on x)
 //   Φ = r,x − R_B a_x, r,y − R_B a_y   (face couplings; Jacobian +I, +[R a]× J_ω)
-// whose reactions on B are a force λ at the station and a torque (R a) × λ.
+// whose reactions on B are a force λ at the station and a torque (R a) × λ. A reel row
+//   Φ = (h − h0) − ρ (q_d − q_d0)       (Jacobian +1 on h, −ρ on the drum's mobility)
+// ties a material coordinate to a drum; its reaction on the drum is the mobility force ρ λ.
 #pragma once
 
 #include <vector>
@@ -71,6 +73,15 @@ class CoupledDae : public DaeSystem {
     SimTK::Vec3 s_B, ax_B, ay_B;  ///< station and slopes in the body frame
     int row = 0;          ///< first coupling row
   };
+  /// A reel: Φ = (h − h0) − radius (q − q0), h the exit's material coordinate, q the drum's.
+  struct Reel {
+    SimTK::MobilizedBodyIndex mobod;
+    int h = 0;          ///< global flexible coordinate of h
+    int u = 0;          ///< the drum's mobility (global u index); free index or −1 (prescribed)
+    int free_k = -1;
+    double radius = 0, h0 = 0, q0 = 0;
+    int row = 0;
+  };
   Model& model() { return flex_.updModel(); }
   const Model& model() const { return flex_.getModel(); }
   void SetRigid(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u);
@@ -88,6 +99,7 @@ class CoupledDae : public DaeSystem {
   bool trivial_n_ = true;
   std::vector<int> free_u_, prescribed_u_, u_to_free_;
   std::vector<Tie> ties_;
+  std::vector<Reel> reels_;
   int nf_ = 0, nr_ = 0, mf_ = 0, ms_ = 0, mc_ = 0;
   Eigen::VectorXd x_, ur_, ar_, x_base_;
   std::vector<int> flex_unknown_;  ///< global flexible coordinate → flexible unknown (−1)

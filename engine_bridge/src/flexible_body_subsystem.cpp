@@ -116,8 +116,16 @@ class FlexibleBodySubsystem::Impl : public SimTK::ForceSubsystem::Guts {
     return e.strain + e.gravity;
   }
 
+  struct VariableLength {
+    std::shared_ptr<VariableLengthBody> body;  // on *model_
+    SimTK::MobilizedBodyIndex guide;
+    SimTK::Transform X_BF;
+    std::shared_ptr<bool> placed = std::make_shared<bool>(false);  // shared by clones
+  };
+
   std::shared_ptr<Model> model_ = std::make_shared<Model>();
   std::vector<Coupling> couplings_;
+  std::vector<VariableLength> variable_;
   mutable SimTK::DiscreteVariableIndex count_;
 };
 
@@ -184,6 +192,90 @@ int FlexibleBodySubsystem::addNodeBall(int body, int node, const SimTK::Mobilize
   return getNumCouplings() - 1;
 }
 
+int FlexibleBodySubsystem::addVariableLengthBody(const VariableLengthBodySpec& spec, const SimTK::MobilizedBody& guide,
+                                                 const SimTK::Transform& X_BF) {
+  Impl& I = updImpl();
+  // Built in F as if F were at the origin; placed at F's pose when the stepper starts.
+  Impl::VariableLength v;
+  v.body = std::make_shared<VariableLengthBody>(*I.model_, spec, ExitFrame::Constant(), 0.0,
+                                                VariableLengthBody::Hold::kExternal);
+  v.guide = guide.getMobilizedBodyIndex();
+  v.X_BF = X_BF;
+  const int body = v.body->body();
+  I.variable_.push_back(v);
+  // The exit guide: a face clamp on the last layer (whichever it is after a remesh) of a frame
+  // fixed on the guide; its geometry is taken when the stepper starts, after the placement.
+  const int c = addExitGuide(body, -1, guide);
+  I.couplings_[c].name = "exit guide of variable-length body " + std::to_string(I.variable_.size() - 1);
+  return static_cast<int>(I.variable_.size()) - 1;
+}
+
+int FlexibleBodySubsystem::getNumVariableLengthBodies() const { return static_cast<int>(getImpl().variable_.size()); }
+
+const VariableLengthBody& FlexibleBodySubsystem::getVariableLengthBody(int i) const {
+  Require(i >= 0 && i < getNumVariableLengthBodies(), "ale::bridge::FlexibleBodySubsystem::getVariableLengthBody",
+          "index", i, "is out of range (" + std::to_string(getNumVariableLengthBodies()) + " variable-length bodies)");
+  return *getImpl().variable_[i].body;
+}
+VariableLengthBody& FlexibleBodySubsystem::updVariableLengthBody(int i) {
+  Require(i >= 0 && i < getNumVariableLengthBodies(), "ale::bridge::FlexibleBodySubsystem::updVariableLengthBody",
+          "index", i, "is out of range (" + std::to_string(getNumVariableLengthBodies()) + " variable-length bodies)");
+  return *updImpl().variable_[i].body;
+}
+
+int FlexibleBodySubsystem::addReel(int i, const SimTK::MobilizedBody& drum, double radius) {
+  const char* where = "ale::bridge::FlexibleBodySubsystem::addReel";
+  const VariableLengthBody& v = getVariableLengthBody(i);
+  ThrowIfNotPositive(where, "radius", radius);
+  Require(v.spec().law.kind() == MaterialLaw::Kind::kFree, where, "variable_length_body", i,
+          "must have MaterialLaw::Free(): the reel decides its material coordinate");
+  Coupling c;
+  c.kind = Coupling::Kind::kReel;
+  c.body = v.body();
+  c.layer = -1;
+  c.mobod = drum.getMobilizedBodyIndex();
+  c.radius = radius;
+  c.name = "reel of variable-length body " + std::to_string(i);
+  updImpl().couplings_.push_back(c);
+  return getNumCouplings() - 1;
+}
+
+ale::FrameState FlexibleBodySubsystem::getExitFrame(const SimTK::State& s, int i) const {
+  const Impl::VariableLength& v = getImpl().variable_.at(i);
+  const SimTK::MultibodySystem& mbs = SimTK::MultibodySystem::downcast(getSystem());
+  const SimTK::MobilizedBody& mb = mbs.getMatterSubsystem().getMobilizedBody(v.guide);
+  const SimTK::Transform X_GF = mb.getBodyTransform(s) * v.X_BF;
+  const SimTK::Vec3 w = mb.getBodyAngularVelocity(s);
+  const SimTK::Vec3 vF = mb.findStationVelocityInGround(s, v.X_BF.p());
+  ale::FrameState f;
+  for (int r = 0; r < 3; ++r) {
+    f.p[r] = X_GF.p()[r];
+    f.v[r] = vF[r];
+    f.omega[r] = w[r];
+    for (int c = 0; c < 3; ++c) f.R(r, c) = X_GF.R()[r][c];
+  }
+  return f;
+}
+
+void FlexibleBodySubsystem::placeVariableLengthBodies(SimTK::State& s) const {
+  const Impl& I = getImpl();
+  bool any = false;
+  for (int i = 0; i < getNumVariableLengthBodies(); ++i) {
+    const Impl::VariableLength& v = I.variable_[i];
+    if (*v.placed) continue;
+    getSystem().realize(s, SimTK::Stage::Velocity);
+    const ale::FrameState f = getExitFrame(s, i);
+    v.body->MoveRigidly(ale::FrameState(), f);
+    v.body->SetFlowVelocities(s.getTime(), f);
+    *v.placed = true;
+    any = true;
+  }
+  if (any && getNumFlexCoordinates(s) == I.model_->num_coordinates() && I.FlexQ(s).size() == I.model_->num_coordinates()) {
+    setFlexQ(s, I.model_->q());
+    setFlexQDot(s, I.model_->v());
+  }
+}
+
 int FlexibleBodySubsystem::getNumCouplings() const { return static_cast<int>(getImpl().couplings_.size()); }
 const Coupling& FlexibleBodySubsystem::getCoupling(int i) const {
   Require(i >= 0 && i < getNumCouplings(), "ale::bridge::FlexibleBodySubsystem::getCoupling", "index", i,
@@ -206,6 +298,8 @@ void FlexibleBodySubsystem::setNumFlexCoordinates(SimTK::State& s, int n) const 
 
 void FlexibleBodySubsystem::replaceModel(std::shared_ptr<Model> model) {
   ThrowIfNot(model != nullptr, "ale::bridge::FlexibleBodySubsystem::replaceModel", "model", 0, "is null");
+  ThrowIfNot(getImpl().variable_.empty(), "ale::bridge::FlexibleBodySubsystem::replaceModel", "variable-length bodies",
+             getNumVariableLengthBodies(), "exist on the current model: they remesh it in place, it cannot be replaced");
   updImpl().model_ = std::move(model);
 }
 

@@ -50,31 +50,59 @@ struct GeneralizedAlphaStepper::Impl {
     flex.setFlexQDot(s, flex.getModel().v());
   }
 
-  void Remesh(RemeshRequest& req) {
-    Model& old = flex.updModel();
+  /// After the flexible model changed (replaced by a hook, or remeshed in place): the State's
+  /// flexible variables re-sized, the couplings rebuilt and the integrator continued with the
+  /// flexible history `qdd_f`, `ap_f` (global layout) and the rigid history it had.
+  void Rebuild(const Eigen::VectorXd& qdd_f, const Eigen::VectorXd& ap_f) {
     const int mf = dae.num_flex_multipliers(), ms = dae.num_simbody_multipliers(), mc = dae.num_coupling_equations();
-    const int nf = dae.num_flex_unknowns(), nr = dae.num_rigid_unknowns();
+    const int nr = dae.num_rigid_unknowns();
     const Eigen::VectorXd lam = ga->lambda();
     const Eigen::VectorXd qdd_r = ga->accelerations().tail(nr), ap_r = ga->pseudo_accelerations().tail(nr);
-    (void)nf;
-    std::shared_ptr<Model> next(std::move(req.new_model));
-    if (!next->finalized()) next->Finalize();
-    flex.replaceModel(next);
-    (void)old;
     SimTK::State s = dae.state();
     Resize(s);
     dae.Build(s);
     ga = std::make_unique<GeneralizedAlpha>(dae, opt.integrator);
     const Model& m = flex.getModel();
     Eigen::VectorXd qdd(dae.num_unknowns()), ap(dae.num_unknowns());
-    qdd << m.GatherUnknowns(req.new_qdd), qdd_r;
-    ap << m.GatherUnknowns(req.new_a_pseudo), ap_r;
+    qdd << m.GatherUnknowns(qdd_f), qdd_r;
+    ap << m.GatherUnknowns(ap_f), ap_r;
     Eigen::VectorXd l = Eigen::VectorXd::Zero(dae.num_multipliers());
     if (dae.num_flex_multipliers() == mf) l.head(mf) = lam.head(mf);
     l.segment(dae.num_flex_multipliers(), ms) = lam.segment(mf, ms);
     if (dae.num_coupling_equations() == mc) l.tail(mc) = lam.tail(mc);
     ga->Reset(s.getTime(), qdd, ap, l);
     ++remeshes;
+  }
+
+  void Remesh(RemeshRequest& req) {
+    std::shared_ptr<Model> next(std::move(req.new_model));
+    if (!next->finalized()) next->Finalize();
+    flex.replaceModel(next);
+    Rebuild(req.new_qdd, req.new_a_pseudo);
+  }
+
+  /// The flexible history of the accepted state, global layout.
+  TransferHistory History() const {
+    const Model& m = flex.getModel();
+    TransferHistory h;
+    h.qdd = m.a();
+    h.a_pseudo = Eigen::VectorXd::Zero(m.num_coordinates());
+    m.ScatterUnknowns(ga->pseudo_accelerations().head(dae.num_flex_unknowns()), &h.a_pseudo);
+    return h;
+  }
+
+  /// Splits and merges of the variable-length bodies after an accepted step.
+  void UpdateVariableLengthBodies() {
+    const int nv = flex.getNumVariableLengthBodies();
+    if (nv == 0) return;
+    TransferHistory h = History();
+    bool changed = false;
+    const SimTK::State& s = dae.state();
+    for (int i = 0; i < nv; ++i) {
+      const FrameState f = flex.getExitFrame(s, i);
+      if (flex.updVariableLengthBody(i).Update(ga->time(), &h, &f)) changed = true;
+    }
+    if (changed) Rebuild(h.qdd, h.a_pseudo);
   }
 };
 
@@ -92,6 +120,7 @@ void GeneralizedAlphaStepper::initialize(const SimTK::State& s0) {
   if (!I.flex.getModel().finalized()) I.flex.updModel().Finalize();
   I.system.realize(s, SimTK::Stage::Instance);
   I.Resize(s);
+  I.flex.placeVariableLengthBodies(s);
   I.dae.Build(s);
   I.ga = std::make_unique<GeneralizedAlpha>(I.dae, I.opt.integrator);
   I.ga->Initialize(s.getTime());
@@ -122,6 +151,7 @@ StepReport GeneralizedAlphaStepper::stepTo(double t) {
       total.message = r.message;
       return total;
     }
+    I.UpdateVariableLengthBodies();
     if (I.hook) {
       RemeshRequest req;
       req.t = I.ga->time();

@@ -31,18 +31,20 @@
 
 #include "SimTKsimbody.h"
 #include "ale/model.hpp"
+#include "ale/variable_length_body.hpp"
 
 namespace ale::bridge {
 
 /// One rigid–flexible coupling.
 struct Coupling {
-  enum class Kind { kFaceClamp, kNodeBall, kExitGuide };
+  enum class Kind { kFaceClamp, kNodeBall, kExitGuide, kReel };
   Kind kind = Kind::kFaceClamp;
   int body = 0;    ///< flexible body index in the Model
   int layer = 0;   ///< node layer (face couplings); −1 = the body's last layer, resolved at use
   int node = -1;   ///< node (ball)
   SimTK::MobilizedBodyIndex mobod;    ///< the rigid body
   SimTK::Vec3 station = SimTK::Vec3(0);  ///< ball: station on the rigid body (body frame)
+  double radius = 0.0;  ///< reel: drum radius [m] (h − h0 = radius (q − q0) of the drum's first mobility)
   std::string name;
 };
 
@@ -63,6 +65,35 @@ class FlexibleBodySubsystem : public SimTK::ForceSubsystem {
   int addExitGuide(int body, int layer, const SimTK::MobilizedBody& mobod);
   int getNumCouplings() const;
   const Coupling& getCoupling(int i) const;
+
+  // ---- variable-length bodies (material flowing through an exit on a rigid body) ----
+
+  /// Adds a variable-length body whose exit is frame F of `guide` (X_BF: F in the body frame; F's
+  /// origin is the exit point, spec.axis and spec.thickness_direction are directions in F). The
+  /// body is built straight along spec.axis from the exit and placed at F's pose in the State given
+  /// to the stepper's initialize(), moving with F (its velocity field) and with the flow; its exit
+  /// layer is tied to F by an exit guide; its material coordinate follows spec.law (prescribed, or
+  /// free: then a reel or the dynamics decide). The stepper splits and merges its boundary element
+  /// after every accepted step (the events: getVariableLengthBody(i).events()). Returns its index
+  /// among the variable-length bodies; getVariableLengthBody(i).body() is its flexible body index.
+  /// Call before System::realizeTopology(). Throws ale::InvalidArgument for a bad spec.
+  int addVariableLengthBody(const VariableLengthBodySpec& spec, const SimTK::MobilizedBody& guide,
+                            const SimTK::Transform& X_BF = SimTK::Transform());
+  int getNumVariableLengthBodies() const;
+  const VariableLengthBody& getVariableLengthBody(int i) const;
+  VariableLengthBody& updVariableLengthBody(int i);
+  /// A reel (winch): ties the exit's material coordinate of variable-length body i to the first
+  /// mobility q of `drum` (a pin, a slider: q̇ = u), h − h0 = radius (q − q0), so ḣ = radius u: the
+  /// drum turning by q pays out radius·q of material. The body's axial force at the exit acts back
+  /// on the drum as the torque radius·λ. The body's law must be MaterialLaw::Free(). Returns the
+  /// coupling's index.
+  int addReel(int variable_length_body, const SimTK::MobilizedBody& drum, double radius);
+  /// Called by GeneralizedAlphaStepper::initialize: places every variable-length body not yet
+  /// placed at its exit frame's pose in `s`, with the frame's velocity field and the flow, and
+  /// writes the flexible state into `s`.
+  void placeVariableLengthBodies(SimTK::State& s) const;
+  /// The exit frame of variable-length body i at the poses of `s` (realized to Velocity).
+  ale::FrameState getExitFrame(const SimTK::State& s, int i) const;
 
   /// The flexible coordinates and their rates stored in the State (global Model layout).
   Eigen::VectorXd getFlexQ(const SimTK::State& s) const;
