@@ -181,7 +181,7 @@ std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSu
 void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
                 bridge::GeneralizedAlphaStepper& stepper, const ParamSet& p, Recorder& rec,
                 const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names,
-                double t_end_arg) {
+                double t_end_arg, bool sensors_every_step) {
   std::vector<std::string> cols{"t"};
   cols.insert(cols.end(), names.begin(), names.end());
   rec.SetColumns(cols);
@@ -237,7 +237,10 @@ void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBody
     record_events();
     max_pos = std::max(max_pos, stepper.getCouplingPositionError());
     max_slope = std::max(max_slope, stepper.getCouplingSlopeError());
-    if (k % every == 0 || k == nsteps) row();
+    if (k % every == 0 || k == nsteps)
+      row();
+    else if (sensors_every_step)
+      sensors();
     frame();
     std::ostringstream os;
     os << "t = " << stepper.getTime();

@@ -69,6 +69,7 @@ std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSu
 void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
                 bridge::GeneralizedAlphaStepper& stepper, const ParamSet& p, Recorder& rec,
                 const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names,
-                double t_end = -1.0);  ///< −1: the parameter t_end
+                double t_end = -1.0,  ///< −1: the parameter t_end
+                bool sensors_every_step = false);  ///< call sensors() after every step (rows still every output_every)
 
 }  // namespace ale::scenes

@@ -201,6 +201,7 @@ class FreeSpinScene : public Scene {
 
 std::unique_ptr<Scene> MakeHubDeployScene();  // scene_bridge_deploy.cpp
 std::unique_ptr<Scene> MakeCraneScene();      // scene_crane.cpp
+std::unique_ptr<Scene> MakeWinchScene();      // scene_winch.cpp
 
 std::vector<std::unique_ptr<Scene>> MakeBridgeScenes() {
   std::vector<std::unique_ptr<Scene>> v;
@@ -208,6 +209,7 @@ std::vector<std::unique_ptr<Scene>> MakeBridgeScenes() {
   v.push_back(std::make_unique<FreeSpinScene>());
   v.push_back(MakeHubDeployScene());
   v.push_back(MakeCraneScene());
+  v.push_back(MakeWinchScene());
   return v;
 }
 

@@ -259,6 +259,13 @@ std::optional<RemeshEvent> VariableLengthBody::Update(double t, TransferHistory*
        << spec_.total_length << " m) at t = " << t;
     throw ComputationError(os.str());
   }
+  if (lb < 0.05 * spec_.policy.min_length && n <= spec_.policy.min_elements) {
+    std::ostringstream os;
+    os << "ale::VariableLengthBody: the exit element is " << lb << " m long at t = " << t << " (below 5 % of min_length "
+       << spec_.policy.min_length << " m) and cannot be merged: the body is retracted to its last " << n
+       << " elements (" << h[n] << " m of material outside)";
+    throw ComputationError(os.str());
+  }
   RemeshEvent e;
   const bool split = lb > spec_.policy.max_length;
   const bool merge = !split && lb < spec_.policy.min_length && n > spec_.policy.min_elements;
@@ -277,6 +284,8 @@ std::optional<RemeshEvent> VariableLengthBody::Update(GeneralizedAlpha& ga) {
   m.ScatterUnknowns(ga.pseudo_accelerations(), &th.a_pseudo);
   std::optional<RemeshEvent> e = Update(ga.time(), &th);
   if (!e) return e;
+  // Kept history for merges too: a restart from consistent accelerations measured worse here
+  // (the oscillating deployment, rho_inf = 0.9: 581 instead of 250 steps).
   ga.Reset(ga.time(), m.GatherUnknowns(th.qdd), m.GatherUnknowns(th.a_pseudo),
            Eigen::VectorXd::Zero(m.num_multipliers()));
   return e;

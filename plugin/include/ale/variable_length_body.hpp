@@ -176,7 +176,8 @@ class VariableLengthBody {
   /// remapped with the state. `exit_now`: the exit frame's state now when the exit is held by
   /// someone else (the angular momentum is taken about its origin; default: exit().At(t)).
   /// Returns the event, or nothing. Leaves the model finalized. Throws ale::ComputationError
-  /// when the body would grow beyond total_length.
+  /// when the body would grow beyond total_length, or shrink with nothing left to merge (its exit
+  /// element below 5 % of min_length with min_elements left).
   std::optional<RemeshEvent> Update(double t, TransferHistory* history, const FrameState* exit_now = nullptr);
   /// The same for the plug-in's own stepping: takes the history from `ga` and resets it.
   std::optional<RemeshEvent> Update(GeneralizedAlpha& ga);
