@@ -80,7 +80,8 @@ foreach(_src IN LISTS ALE_TEST_SOURCES)
 endforeach()
 
 # The installed CMake package works for a user's own project: install into a scratch prefix,
-# build examples/spinning_beam against it out of tree and run it (label "install").
+# build examples/spinning_beam and examples/deploying_boom against it out of tree and run them
+# (label "install").
 add_test(NAME Install.OutOfTreeExample
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(Install.OutOfTreeExample PROPERTIES LABELS install TIMEOUT ${ALE_TEST_TIMEOUT})
