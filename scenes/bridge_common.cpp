@@ -247,6 +247,16 @@ void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBody
     rec.Progress((stepper.getTime() - t0) / (t_end - t0), os.str());
   }
   rec.SetResult("max_coupling_error_m", max_pos);
+  if (flex.getNumVariableLengthBodies() > 0) {  // the conservation of the splits and merges
+    double max_p = 0.0, max_L = 0.0;
+    for (int i = 0; i < flex.getNumVariableLengthBodies(); ++i)
+      for (const RemeshEvent& e : flex.getVariableLengthBody(i).events()) {
+        max_p = std::max(max_p, e.momentum_jump.norm());
+        max_L = std::max(max_L, e.angular_momentum_jump.norm());
+      }
+    rec.SetResult("max_momentum_jump", max_p);          // [N s], of the flexible body
+    rec.SetResult("max_angular_momentum_jump", max_L);  // [N m s], about the exit
+  }
   rec.SetResult("max_coupling_slope_error", max_slope);
 }
 

@@ -513,13 +513,19 @@ TEST_F(SceneBeams, RetractMergesBoundaryElement) {
   EXPECT_EQ(ev[0]["kind"], "remove");
   EXPECT_EQ(ev[0]["n_elements"], 4);
   EXPECT_NEAR(ev[0]["t"].get<double>(), 3.0, 2.5e-3);
-  // The merge drops a node layer; the merged element's cubic field differs from the two old ones
-  // by ~1e-5 m, which the stiff axial direction (EA = 1e8 N) would turn into a strain-energy
-  // spike (0.029 J of a total 0.06 J without the fix). The scene relaxes the coordinates next to
-  // the merge statically: measured jump 4.4e-4 J (0.7 % of the total energy), bound 2e-3 J.
+  // The merge drops a node layer: the field of the two old exit elements is remapped onto one
+  // (ale::VariableLengthBody: energy-norm projection of the positions, mass-weighted projection
+  // of the velocities with the body's linear and angular momentum about the exit kept). Momenta:
+  // round-off, bound 1e-12 N s (the beam carries ρAL·0.1 m/s ≈ 1.2 N s). Energy: at ν = 0.3 the
+  // coarser mesh locks more and is stiffer, so the remapped state holds more strain energy;
+  // measured 4.4e-4 J of 0.06 J, bound 2e-3 J (docs/variable_length.md).
   const double jump = r.summary["results"]["max_energy_jump"].get<double>();
-  std::printf("retract: merge energy jump %.3e J, mass err %.1e\n", jump, mass_err);
+  std::printf("retract: merge energy jump %.3e J, momentum jumps %.2e N s, %.2e N m s, mass err %.1e\n", jump,
+              r.summary["results"]["max_momentum_jump"].get<double>(),
+              r.summary["results"]["max_angular_momentum_jump"].get<double>(), mass_err);
   EXPECT_LT(jump, 2e-3);
+  EXPECT_LT(r.summary["results"]["max_momentum_jump"].get<double>(), 1e-12);
+  EXPECT_LT(r.summary["results"]["max_angular_momentum_jump"].get<double>(), 1e-12);
   size_t ie = 0;
   for (size_t i = 1; i < t.size(); ++i)
     if (n[i] != n[i - 1]) ie = i;

@@ -125,8 +125,11 @@ TEST_F(SceneBridge, CraneGuideCarriesTheWeightAndMergesCleanly) {
   // After the hoisting speed has ramped up (t > 1.5 s) the payload rises at a constant speed and
   // swings by less than 0.03 rad, so the guide's vertical reaction on the strip is the weight
   // hanging below it, (m_p + ρ A ℓ(t)) g, to O(swing² + axial vibration). The
-  // boundary element reaches L_min at t = 3.5 s and is merged (one "remove" event); after the
-  // local static relaxation the energy jump was measured at 1.0e-4 J: bound 1e-3 J.
+  // boundary element reaches L_min at t = 3.5 s and is merged (one "remove" event) by the
+  // conservative remap (ale::VariableLengthBody): the strip's linear and angular momentum about
+  // the guide are kept to round-off (bound 1e-12 N s and N m s on momenta of order 1 N s: 2.5 kg
+  // of strip and 20 kg of payload at 0.5 m/s), its energy jump was measured at 1.3e-4 J (the
+  // coarser mesh's discretisation; docs/variable_length.md): bound 1e-3 J.
   const auto r = ale_test::RunSceneInDir("crane", {{"t_end", "4"}}, dir_);
   ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
   const double rhoA = 7850 * 0.05 * 0.005, m_p = 20, g = 9.81;
@@ -152,6 +155,8 @@ TEST_F(SceneBridge, CraneGuideCarriesTheWeightAndMergesCleanly) {
     if (e["kind"] == "remove") ++removes;
   EXPECT_EQ(removes, 1);
   EXPECT_LT(double(r.summary["results"]["max_remesh_energy_jump_J"]), 1e-3);
+  EXPECT_LT(double(r.summary["results"]["max_momentum_jump"]), 1e-12);
+  EXPECT_LT(double(r.summary["results"]["max_angular_momentum_jump"]), 1e-12);
   // the couplings hold at every step (the summary's maximum covers all steps, not only rows)
   EXPECT_LT(MaxAbs(r.history.column("coupling_error")), 1e-9);
   EXPECT_LT(double(r.summary["results"]["max_coupling_error_m"]), 1e-9);

@@ -90,6 +90,10 @@ double CheckOscillatingRun(const LawRun& r, double L0, double A, double T) {
   EXPECT_GT(inserts, 0);
   EXPECT_GT(removes, 0);
   EXPECT_LT(jump_insert, 1e-9);  // a split is exact: the old field is represented on the finer mesh
+  // Every split and merge keeps the beam's linear and angular momentum about the exit to
+  // round-off (momenta up to ρAL·v ≈ 11 kg · 5.7 m/s ≈ 60 N s at the peak exit speed).
+  EXPECT_LT(r.summary["results"]["max_momentum_jump"].get<double>(), 1e-11);
+  EXPECT_LT(r.summary["results"]["max_angular_momentum_jump"].get<double>(), 1e-11);
   // A merge cannot carry the two-element field exactly (README, known limitations): bounded by
   // 1e-3 of the largest kinetic energy of the run.
   EXPECT_LT(jump, 1e-3 * ekin_max);

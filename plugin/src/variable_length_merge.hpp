@@ -7,7 +7,9 @@
 // field is sampled at Gauss points of each old element (4 per direction: the products of old
 // and new fields are polynomials of degree ≤ 6 per direction on each old element, so the sums
 // are exact integrals), then, on the new mesh:
-//   positions   min Σ w (|r − r_old|²/ℓ² + |F − F_old|²)          (F = ∂r/∂X; ℓ the merged length)
+//   positions   min ½ Σ dV ΔE : C : ΔE, ΔE = sym(F_oldᵀ (F − F_old)) (F = ∂r/∂X): the strain
+//               energy of the difference field, linearised at the old state, with the material's
+//               elasticity C, plus 1e-9 μ/ℓ² Σ dV |r − r_old|² for definiteness (ℓ the merged length)
 //   velocities  min Σ w |ṙ − ṙ_old|²  s.t.  Σ w ṙ = Σ w ṙ_old,  Σ w (r − p) × ṙ = Σ w (r_old − p) × ṙ_old
 //               (w = ρ dV: mass-weighted; the patch's linear momentum and angular momentum about
 //               the exit p kept exactly — the rest of the body is untouched)
