@@ -18,3 +18,6 @@ ale_warnings(ale_scenes)
 add_executable(ale_scene ale_scene_main.cpp)
 target_link_libraries(ale_scene PRIVATE ale_scenes)
 ale_warnings(ale_scene)
+# The scene runner is installed with the libraries: `P/bin/ale_scene` runs scenes and studies
+# (`ale_scene sweep`) from an installed package.
+install(TARGETS ale_scene RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -9,6 +9,9 @@ BUILD="$(cd "${1:?usage: test_install.sh BUILD_DIR}" && pwd)"
 WORK="$(mktemp -d "${TMPDIR:-/tmp}/ale_install.XXXXXX")"
 trap 'rm -rf "$WORK"' EXIT
 cmake --install "$BUILD" --prefix "$WORK/prefix" > "$WORK/install.log"
+# the scene runner is installed and runs from the prefix
+"$WORK/prefix/bin/ale_scene" list | grep -q "^pendulum " \
+  || { echo "test_install.sh: the installed ale_scene does not list its scenes" >&2; exit 1; }
 for ex in spinning_beam deploying_boom; do
   cmake -S "$ROOT/examples/$ex" -B "$WORK/build_$ex" -DCMAKE_BUILD_TYPE=Release \
         -DCMAKE_PREFIX_PATH="$WORK/prefix" > "$WORK/configure.log" || { cat "$WORK/configure.log"; exit 1; }
