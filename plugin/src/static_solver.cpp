@@ -163,6 +163,25 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
   int consecutive_cuts = 0;
   Eigen::VectorXd q_prev = q, mu_prev = mu;
   double last_step = 0.0;
+  if (const StaticProgress* r = opt.resume) {
+    const char* w = "ale::SolveStatic";
+    const std::string un = "must equal the unknowns, " + std::to_string(q.size());
+    const std::string mn = "must equal the multipliers, " + std::to_string(mu.size());
+    ThrowIfNot(r->q_prev.size() == q.size(), w, "resume->q_prev size", static_cast<double>(r->q_prev.size()), un.c_str());
+    ThrowIfNot(r->mu.size() == mu.size(), w, "resume->mu size", static_cast<double>(r->mu.size()), mn.c_str());
+    ThrowIfNot(r->mu_prev.size() == mu.size(), w, "resume->mu_prev size", static_cast<double>(r->mu_prev.size()), mn.c_str());
+    ThrowIfNot(r->lambda >= 0.0 && r->lambda <= 1.0, w, "resume->lambda", r->lambda, "must lie in [0, 1]");
+    ThrowIfNotPositive(w, "resume->increment", r->increment);
+    lambda = r->lambda;
+    dl = r->increment;
+    last_step = r->last_step;
+    mu = r->mu;
+    q_prev = r->q_prev;
+    mu_prev = r->mu_prev;
+    res.steps = r->steps;
+    res.newton_iterations = r->newton_iterations;
+    res.cuts = r->cuts;
+  }
   while (lambda < 1.0 - 1e-14) {
     if (opt.stop_requested && opt.stop_requested()) {
       res.message = "stopped on request";
@@ -231,6 +250,19 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
       dl = std::clamp(step * f, opt.min_increment, opt.max_increment);
     } else {
       dl = std::min(2.0 * step, 1.0 / opt.load_steps);  // grow back to the nominal increment after a cut
+    }
+    if (opt.on_progress) {
+      StaticProgress p;
+      p.lambda = lambda;
+      p.increment = dl;
+      p.last_step = last_step;
+      p.steps = res.steps;
+      p.newton_iterations = res.newton_iterations;
+      p.cuts = res.cuts;
+      p.mu = mu;
+      p.q_prev = q_prev;
+      p.mu_prev = mu_prev;
+      opt.on_progress(p);
     }
   }
   res.lambda = lambda;

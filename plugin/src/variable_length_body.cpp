@@ -276,6 +276,30 @@ std::optional<RemeshEvent> VariableLengthBody::Update(double t, TransferHistory*
   return e;
 }
 
+void VariableLengthBody::Restore(const std::vector<double>& layers, std::vector<RemeshEvent> events) {
+  const char* where = "ale::VariableLengthBody::Restore";
+  ThrowIfNot(layers.size() >= 2, where, "layers.size()", static_cast<double>(layers.size()), "must be at least 2");
+  ThrowIfNot(layers.front() == 0.0, where, "layers[0]", layers.front(), "must be 0 (the tip's material coordinate)");
+  for (std::size_t l = 1; l < layers.size(); ++l)
+    ThrowIfNot(layers[l] > layers[l - 1], where, "layer material coordinate", layers[l], "must increase along the body");
+  Model& m = *model_;
+  // The tip and the exit layer continue (the exit keeps its hold and its prescription); every
+  // layer between is new. The exit's h is moved first so that the new layers lie inside.
+  const int exit_h = exit_coordinate();
+  const double saved = m.q()[exit_h];
+  m.upd_q()[exit_h] = layers.back();
+  std::vector<int> src(layers.size(), -1);
+  src.front() = 0;
+  src.back() = exit_layer();
+  try {
+    m.RemeshBody(body_, layers, src);
+  } catch (...) {
+    m.upd_q()[exit_h] = saved;
+    throw;
+  }
+  events_ = std::move(events);
+}
+
 std::optional<RemeshEvent> VariableLengthBody::Update(GeneralizedAlpha& ga) {
   Model& m = *model_;
   TransferHistory th;

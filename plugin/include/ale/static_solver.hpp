@@ -9,6 +9,19 @@
 
 namespace ale {
 
+/// Where a load stepping stands after a converged increment: what SolveStatic needs to continue
+/// it as if it had never stopped (checkpoints). Vectors in unknown / multiplier space.
+struct StaticProgress {
+  double lambda = 0.0;     ///< load factor reached
+  double increment = 0.0;  ///< the increment the next step tries (before the grid and 1 − λ cap it)
+  double last_step = 0.0;  ///< the last converged increment (secant predictor)
+  int steps = 0;           ///< converged increments so far
+  long newton_iterations = 0;
+  int cuts = 0;
+  Eigen::VectorXd mu;              ///< multipliers of the converged state
+  Eigen::VectorXd q_prev, mu_prev;  ///< the converged state before it (secant predictor)
+};
+
 struct StaticOptions {
   int load_steps = 10;        ///< number of equal increments (fixed stepping), or initial count (adaptive)
   bool adaptive = false;      ///< grow the increment when Newton converges easily, cut it on failure
@@ -20,6 +33,12 @@ struct StaticOptions {
   /// Called after every converged increment with the load factor reached and Newton iterations.
   std::function<void(double lambda, int iterations)> on_step;
   std::function<bool()> stop_requested;
+  /// Called after every converged increment (after on_step) with the stepping's progress.
+  std::function<void(const StaticProgress&)> on_progress;
+  /// Continue a stepping from `resume` (the system's state is its converged one at resume->lambda)
+  /// instead of starting at λ = 0. With modified Newton (newton.reuse_tangent > 1) the first
+  /// increment forms a fresh iteration matrix, so only full Newton repeats the uninterrupted run.
+  const StaticProgress* resume = nullptr;
   void Validate() const;
 };
 
@@ -32,7 +51,8 @@ struct StaticResult {
   std::string message;
 };
 
-/// Runs the load stepping from the system's current state (which must be in equilibrium at λ = 0).
+/// Runs the load stepping from the system's current state (which must be in equilibrium at λ = 0,
+/// or at options.resume->lambda).
 /// On failure the state of the last converged increment is kept.
 StaticResult SolveStatic(DaeSystem& system, const StaticOptions& options);
 

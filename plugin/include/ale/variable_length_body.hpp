@@ -185,6 +185,14 @@ class VariableLengthBody {
   /// Every event so far.
   const std::vector<RemeshEvent>& events() const { return events_; }
 
+  /// Puts the body back as a checkpoint saw it (resuming a run): remeshes it in place to the node
+  /// layers `layers` (material coordinates, tip to exit, as layers() returned them; the tip and
+  /// exit layers continue, with their holds and prescriptions) and takes `events` as the events
+  /// so far. The state is then interpolated: set the model's q, v, a afterwards. Leaves the model
+  /// finalized. Throws ale::InvalidArgument for layers that do not start at 0 or do not increase
+  /// (nothing is changed then).
+  void Restore(const std::vector<double>& layers, std::vector<RemeshEvent> events);
+
  private:
   void Build(const std::vector<double>& layers, double t0);
   void HoldExit(double t);
