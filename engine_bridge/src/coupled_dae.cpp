@@ -459,6 +459,46 @@ void CoupledDae::CouplingErrors(double* position, double* slope) const {
   for (const Reel& rl : reels_) *position = std::max(*position, std::abs(phi[rl.row]));
 }
 
+std::vector<double> CoupledDae::CouplingGeometry() const {
+  std::vector<double> g;
+  g.reserve(9 * ties_.size() + 2 * reels_.size());
+  for (const Tie& t : ties_)
+    for (const SimTK::Vec3* v : {&t.s_B, &t.ax_B, &t.ay_B})
+      for (int k = 0; k < 3; ++k) g.push_back((*v)[k]);
+  for (const Reel& r : reels_) g.push_back(r.h0), g.push_back(r.q0);
+  return g;
+}
+
+void CoupledDae::SetCouplingGeometry(const std::vector<double>& g) {
+  const std::size_t want = 9 * ties_.size() + 2 * reels_.size();
+  if (g.size() != want)
+    throw InvalidArgument("ale::bridge::GeneralizedAlphaStepper::restore: the checkpoint's coupling geometry has " +
+                          std::to_string(g.size()) + " numbers, the couplings of this system need " + std::to_string(want) +
+                          " (a system built otherwise?)");
+  std::size_t i = 0;
+  for (Tie& t : ties_)
+    for (SimTK::Vec3* v : {&t.s_B, &t.ax_B, &t.ay_B})
+      for (int k = 0; k < 3; ++k) (*v)[k] = g[i++];
+  for (Reel& r : reels_) r.h0 = g[i++], r.q0 = g[i++];
+}
+
+void CoupledDae::GetRigid(Eigen::VectorXd* x, Eigen::VectorXd* u, Eigen::VectorXd* a) const {
+  *x = x_;
+  *u = ur_;
+  *a = ar_;
+}
+
+void CoupledDae::SetRigidHistory(const Eigen::VectorXd& x, const Eigen::VectorXd& u, const Eigen::VectorXd& a) {
+  if (x.size() != nr_ || u.size() != nr_ || a.size() != nr_)
+    throw InvalidArgument("ale::bridge::GeneralizedAlphaStepper::restore: the checkpoint has " + std::to_string(x.size()) +
+                          " rigid unknowns, this system " + std::to_string(nr_) + " free mobilities");
+  // x is measured in u-space from the last Build; the accepted State (base_) is at x.
+  x_ = x;
+  x_base_ = x;
+  ur_ = u;
+  ar_ = a;
+}
+
 double CoupledDae::SimbodyConstraintError() const {
   const SimTK::Vector& qerr = matter_.getQErr(base_);
   double e = 0.0;

@@ -65,6 +65,25 @@ class CoupledDae : public DaeSystem {
   double SimbodyConstraintError() const;
   SimTK::State& scratch() { return s_; }
 
+  // Checkpoints (GeneralizedAlphaStepper::getCheckpoint/restore).
+  /// The attachment geometry Build resolved: per tie its station and slopes in the body frame
+  /// (9 numbers), per reel h0 and q0, in coupling order.
+  std::vector<double> CouplingGeometry() const;
+  /// Puts geometry from CouplingGeometry() back after a Build of the same couplings; throws
+  /// ale::InvalidArgument if its size does not fit.
+  void SetCouplingGeometry(const std::vector<double>& g);
+  /// The accepted rigid unknowns (u-space since Build), rates and accelerations.
+  void GetRigid(Eigen::VectorXd* x, Eigen::VectorXd* u, Eigen::VectorXd* a) const;
+  /// Puts accepted rigid unknowns back after a Build at the same State (its rigid q and u are
+  /// those of x and u); throws ale::InvalidArgument for sizes other than num_rigid_unknowns().
+  void SetRigidHistory(const Eigen::VectorXd& x, const Eigen::VectorXd& u, const Eigen::VectorXd& a);
+  /// Replaces the accepted State by `s` (of the same layout, at the same rigid unknowns):
+  /// SetState at the accepted unknowns renormalises quaternions, which may move their last bits.
+  void SetAcceptedState(const SimTK::State& s) {
+    base_ = s;
+    system_.realize(base_, SimTK::Stage::Velocity);
+  }
+
  private:
   struct Tie {
     SimTK::MobilizedBodyIndex mobod;

@@ -276,6 +276,13 @@ void FlexibleBodySubsystem::placeVariableLengthBodies(SimTK::State& s) const {
   }
 }
 
+void FlexibleBodySubsystem::restoreVariableLengthBody(int i, const std::vector<double>& layers,
+                                                      const std::vector<RemeshEvent>& events) {
+  updVariableLengthBody(i).Restore(layers, events);  // checks the index
+  Impl::VariableLength& v = updImpl().variable_[i];
+  *v.placed = true;
+}
+
 int FlexibleBodySubsystem::getNumCouplings() const { return static_cast<int>(getImpl().couplings_.size()); }
 const Coupling& FlexibleBodySubsystem::getCoupling(int i) const {
   Require(i >= 0 && i < getNumCouplings(), "ale::bridge::FlexibleBodySubsystem::getCoupling", "index", i,

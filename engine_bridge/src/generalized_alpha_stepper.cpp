@@ -1,6 +1,9 @@
 #include "ale/bridge/generalized_alpha_stepper.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
 
 #include "ale/errors.hpp"
 #include "coupled_dae.hpp"
@@ -175,6 +178,168 @@ StepReport GeneralizedAlphaStepper::stepTo(double t) {
     }
   }
   return total;
+}
+
+namespace {
+
+Eigen::VectorXd ToEigen(const SimTK::Vector& v) {
+  Eigen::VectorXd e(v.size());
+  for (int i = 0; i < v.size(); ++i) e[i] = v[i];
+  return e;
+}
+
+SimTK::Vector ToSimTK(const Eigen::VectorXd& e) {
+  SimTK::Vector v(static_cast<int>(e.size()));
+  for (int i = 0; i < v.size(); ++i) v[i] = e[i];
+  return v;
+}
+
+using Discrete = StepperCheckpoint::Discrete;
+
+/// The value of a discrete variable of a plain type; false for other types.
+bool ReadDiscrete(const SimTK::AbstractValue& v, Discrete::Type* type, double* value) {
+  if (SimTK::Value<int>::isA(v)) {
+    *type = Discrete::Type::kInt;
+    *value = SimTK::Value<int>::downcast(v).get();
+  } else if (SimTK::Value<bool>::isA(v)) {
+    *type = Discrete::Type::kBool;
+    *value = SimTK::Value<bool>::downcast(v).get() ? 1.0 : 0.0;
+  } else if (SimTK::Value<double>::isA(v)) {
+    *type = Discrete::Type::kReal;
+    *value = SimTK::Value<double>::downcast(v).get();
+  } else {
+    return false;
+  }
+  return true;
+}
+
+/// Sets the discrete variables of `c` that differ in `s` (a write invalidates the variable's
+/// stage, so equal ones are left alone). Before Model stage is realized the variables allocated
+/// there do not exist yet: `all` = false skips them.
+void WriteDiscrete(const std::vector<Discrete>& c, bool all, SimTK::State* s) {
+  const char* where = "ale::bridge::GeneralizedAlphaStepper::restore";
+  for (const Discrete& d : c) {
+    const SimTK::DiscreteVarKey key(SimTK::SubsystemIndex(d.subsystem), SimTK::DiscreteVariableIndex(d.index));
+    const bool exists = d.subsystem >= 0 && d.subsystem < s->getNumSubsystems() && d.index >= 0 && s->hasDiscreteVar(key);
+    if (!exists && !all) continue;
+    if (!exists)
+      throw InvalidArgument(std::string(where) + ": the checkpoint's discrete variable " + std::to_string(d.index) +
+                            " of subsystem " + std::to_string(d.subsystem) + " does not exist in this system's State");
+    Discrete::Type type;
+    double now;
+    if (!ReadDiscrete(s->getDiscreteVariable(key.first, key.second), &type, &now) || type != d.type)
+      throw InvalidArgument(std::string(where) + ": the checkpoint's discrete variable " + std::to_string(d.index) +
+                            " of subsystem " + std::to_string(d.subsystem) + " has another type in this system's State");
+    if (std::memcmp(&now, &d.value, sizeof now) == 0) continue;
+    SimTK::AbstractValue& v = s->updDiscreteVariable(key.first, key.second);
+    if (type == Discrete::Type::kInt)
+      SimTK::Value<int>::updDowncast(v).upd() = static_cast<int>(d.value);
+    else if (type == Discrete::Type::kBool)
+      SimTK::Value<bool>::updDowncast(v).upd() = d.value != 0.0;
+    else
+      SimTK::Value<double>::updDowncast(v).upd() = d.value;
+  }
+}
+
+void RequireSize(const char* what, long got, long want) {
+  if (got != want)
+    throw InvalidArgument(std::string("ale::bridge::GeneralizedAlphaStepper::restore: the checkpoint has ") +
+                          std::to_string(got) + " " + what + ", this system " + std::to_string(want) +
+                          " (a system built otherwise than the one that wrote it?)");
+}
+
+}  // namespace
+
+StepperCheckpoint GeneralizedAlphaStepper::getCheckpoint() const {
+  const Impl& I = *impl_;
+  if (!I.initialized)
+    throw InvalidArgument("ale::bridge::GeneralizedAlphaStepper::getCheckpoint: call initialize() or restore() first");
+  StepperCheckpoint c;
+  const SimTK::State& s = I.dae.state();
+  c.t = I.ga->time();
+  c.q = ToEigen(s.getQ());
+  c.u = ToEigen(s.getU());
+  c.z = ToEigen(s.getZ());
+  for (SimTK::SubsystemIndex i(0); i < s.getNumSubsystems(); ++i)
+    for (SimTK::DiscreteVariableIndex j(0); s.hasDiscreteVar(SimTK::DiscreteVarKey(i, j)); ++j) {
+      Discrete d;
+      d.subsystem = i;
+      d.index = j;
+      if (ReadDiscrete(s.getDiscreteVariable(i, j), &d.type, &d.value)) c.discrete.push_back(d);
+    }
+  const Model& m = I.flex.getModel();
+  c.flex_q = m.q();
+  c.flex_v = m.v();
+  c.flex_a = m.a();
+  for (int i = 0; i < I.flex.getNumVariableLengthBodies(); ++i) {
+    const VariableLengthBody& b = I.flex.getVariableLengthBody(i);
+    c.variable_length.push_back({b.layers(), b.events()});
+  }
+  I.dae.GetRigid(&c.rigid_x, &c.rigid_u, &c.rigid_a);
+  c.coupling_geometry = I.dae.CouplingGeometry();
+  c.qdd = I.ga->accelerations();
+  c.a_pseudo = I.ga->pseudo_accelerations();
+  c.lambda = I.ga->lambda();
+  c.next_step = I.ga->next_step_size();
+  c.tangent = I.ga->kept_tangent();
+  c.steps = I.steps;
+  c.newton_iterations = I.newton;
+  c.remeshes = I.remeshes;
+  return c;
+}
+
+void GeneralizedAlphaStepper::restore(const SimTK::State& s0, const StepperCheckpoint& c) {
+  Impl& I = *impl_;
+  ThrowIfNotFinite("ale::bridge::GeneralizedAlphaStepper::restore", "t", c.t);
+  Model& m = I.flex.updModel();
+  if (!m.finalized()) m.Finalize();
+  // The mesh first: the State's flexible variables are sized from it.
+  RequireSize("variable-length bodies", static_cast<long>(c.variable_length.size()), I.flex.getNumVariableLengthBodies());
+  for (int i = 0; i < I.flex.getNumVariableLengthBodies(); ++i)
+    I.flex.restoreVariableLengthBody(i, c.variable_length[i].layers, c.variable_length[i].events);
+  RequireSize("flexible coordinates", static_cast<long>(c.flex_q.size()), m.num_coordinates());
+  RequireSize("flexible rates", static_cast<long>(c.flex_v.size()), m.num_coordinates());
+  RequireSize("flexible accelerations", static_cast<long>(c.flex_a.size()), m.num_coordinates());
+  m.upd_q() = c.flex_q;
+  m.upd_v() = c.flex_v;
+  m.upd_a() = c.flex_a;
+
+  // The State: discrete variables (the flexible coordinate count among them: Model stage), then
+  // Model stage realized (it allocates z and resets y), the variables of later stages again in
+  // case the realization re-allocated them, then time and y.
+  SimTK::State s = s0;
+  WriteDiscrete(c.discrete, false, &s);
+  I.system.realizeModel(s);
+  WriteDiscrete(c.discrete, true, &s);
+  if (s.getSystemStage() < SimTK::Stage::Model) I.system.realizeModel(s);
+  RequireSize("flexible coordinates in the State", I.flex.getNumFlexCoordinates(s), m.num_coordinates());
+  RequireSize("generalized coordinates q", static_cast<long>(c.q.size()), s.getNQ());
+  RequireSize("generalized speeds u", static_cast<long>(c.u.size()), s.getNU());
+  RequireSize("auxiliary variables z", static_cast<long>(c.z.size()), s.getNZ());
+  s.setTime(c.t);
+  s.updQ() = ToSimTK(c.q);
+  s.updU() = ToSimTK(c.u);
+  s.updZ() = ToSimTK(c.z);
+
+  // The couplings as they were resolved (not at today's poses), the rigid unknowns as accepted.
+  I.dae.Build(s);
+  I.dae.SetCouplingGeometry(c.coupling_geometry);
+  I.dae.SetRigidHistory(c.rigid_x, c.rigid_u, c.rigid_a);
+  m.upd_q() = c.flex_q;
+  m.upd_v() = c.flex_v;
+  m.upd_a() = c.flex_a;
+  I.ga = std::make_unique<GeneralizedAlpha>(I.dae, I.opt.integrator);
+  I.ga->Reset(c.t, c.qdd, c.a_pseudo, c.lambda);
+  I.ga->set_next_step_size(c.next_step);
+  if (c.tangent.uses >= 0) {
+    const SimTK::State accepted = I.dae.state();
+    I.ga->RestoreTangent(c.tangent);  // false: singular there; the next step factorises afresh
+    I.dae.SetAcceptedState(accepted);  // RestoreTangent ends with SetState at the accepted unknowns
+  }
+  I.steps = c.steps;
+  I.newton = c.newton_iterations;
+  I.remeshes = c.remeshes;
+  I.initialized = true;
 }
 
 const SimTK::State& GeneralizedAlphaStepper::getState() const { return impl_->dae.state(); }

@@ -92,6 +92,10 @@ class FlexibleBodySubsystem : public SimTK::ForceSubsystem {
   /// placed at its exit frame's pose in `s`, with the frame's velocity field and the flow, and
   /// writes the flexible state into `s`.
   void placeVariableLengthBodies(SimTK::State& s) const;
+  /// Rebuilds variable-length body i as a checkpoint saw it (GeneralizedAlphaStepper::restore):
+  /// its node layers `layers` and its events so far (VariableLengthBody::Restore); the body
+  /// counts as placed (its state comes with the checkpoint). Call before the stepper starts.
+  void restoreVariableLengthBody(int i, const std::vector<double>& layers, const std::vector<RemeshEvent>& events);
   /// The exit frame of variable-length body i at the poses of `s` (realized to Velocity).
   ale::FrameState getExitFrame(const SimTK::State& s, int i) const;
 

@@ -21,6 +21,7 @@
 
 #include "SimTKsimbody.h"
 #include "ale/bridge/flexible_body_subsystem.hpp"
+#include "ale/bridge/stepper_checkpoint.hpp"
 #include "ale/generalized_alpha.hpp"
 
 namespace ale::bridge {
@@ -55,6 +56,19 @@ class GeneralizedAlphaStepper {
   /// Advances to time t in steps of at most max_step. On failure the state stays at the last
   /// accepted step and the report says why (ok = false).
   StepReport stepTo(double t);
+
+  /// The accepted state and everything the stepper carries from step to step (checkpoints,
+  /// stepper_checkpoint.hpp). Call after initialize()/restore(), between stepTo() calls.
+  StepperCheckpoint getCheckpoint() const;
+  /// Instead of initialize(): continues from checkpoint `c` of a stepper on the same system
+  /// (built again the same way: the same bodies, couplings, forces and options; its
+  /// variable-length bodies still as built). `s` is a State of that system (realizeTopology()'s):
+  /// its discrete variables, time, q, u and z are replaced by the checkpoint's, the
+  /// variable-length bodies are remeshed to the checkpoint's layers with its events, and the
+  /// couplings and the integrator's history are those of the checkpoint, so that stepTo() then
+  /// repeats the run that wrote it bit for bit. Throws ale::InvalidArgument naming what does not
+  /// fit (sizes of the state, bodies, couplings).
+  void restore(const SimTK::State& s, const StepperCheckpoint& c);
 
   const SimTK::State& getState() const;  ///< realized to Velocity
   double getTime() const;
