@@ -41,9 +41,10 @@ const char kUsage[] =
     "  describe  print the parameters of SCENE (type, default, unit, meaning, range) as JSON\n"
     "  run       run SCENE; writes DIR/history.csv and DIR/summary.json (default DIR: out/SCENE)\n"
     "  resume    continue the run in DIR from its last checkpoint (DIR/checkpoint.bin, written every\n"
-    "            checkpoint_every seconds of simulated time and when a run is interrupted): history.csv\n"
-    "            is cut back to the checkpoint and continued, the summary's counters continue; the\n"
-    "            results equal those of an uninterrupted run. Time-stepping scenes only (others: status 2)\n"
+    "            checkpoint_every seconds of simulated time, or of load factor lambda in statics, and\n"
+    "            when a run is interrupted): history.csv is cut back to the checkpoint and continued, the\n"
+    "            summary's counters continue; the results equal those of an uninterrupted run. Every scene\n"
+    "            but `slide`; statics with reuse_tangent = 1 (others: status 2)\n"
     "  sweep     parameter study: one `run` per point of a grid or of random samples, on this machine or as\n"
     "            a Slurm job array; gathers the points' summaries into DIR/sweep.csv and plots\n"
     "\n"
@@ -317,8 +318,8 @@ std::string SummaryScene(const std::string& dir) {
 
 std::string NotResumable(const std::string& scene) {
   return "scene '" + scene +
-         "' cannot be resumed: it writes no checkpoints (statics, the Simbody-bridge scenes and `slide` "
-         "cannot; cantilever in mode=dynamic, pendulum, deploy and retract can)";
+         "' cannot be resumed: it writes no checkpoints (`slide` writes none, statics only with reuse_tangent = 1; "
+         "every other scene can)";
 }
 
 int CmdResume(const std::vector<std::string>& rest, const std::vector<std::string>& argv) {

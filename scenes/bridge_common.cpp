@@ -7,6 +7,8 @@
 #include <Eigen/Geometry>
 
 #include "ale/loads.hpp"
+#include "ale/errors.hpp"
+#include "checkpoint.hpp"
 #include "run_output.hpp"
 #include "ale/static_solver.hpp"
 #include "scene_common.hpp"
@@ -178,10 +180,25 @@ std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSu
   return out;
 }
 
+void StartCoupled(bridge::GeneralizedAlphaStepper& stepper, const SimTK::State& s, Recorder& rec) {
+  const Checkpoint* resume = rec.resume_from();
+  if (!resume) {
+    stepper.initialize(s);
+    return;
+  }
+  if (!resume->has_stepper)
+    throw CheckpointError("checkpoint of scene '" + resume->scene + "' holds no Simbody-bridge state (written by another version?)");
+  try {
+    stepper.restore(s, resume->stepper);
+  } catch (const InvalidArgument& e) {
+    throw CheckpointError("checkpoint of scene '" + resume->scene + "' does not fit the system rebuilt from its parameters: " + e.what());
+  }
+}
+
 void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
                 bridge::GeneralizedAlphaStepper& stepper, const ParamSet& p, Recorder& rec,
                 const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names,
-                double t_end_arg, bool sensors_every_step) {
+                double t_end_arg, bool sensors_every_step, const RunningValues& values) {
   std::vector<std::string> cols{"t"};
   cols.insert(cols.end(), names.begin(), names.end());
   rec.SetColumns(cols);
@@ -196,9 +213,16 @@ void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBody
     src.rigid = RigidPrimitives(system.getMatterSubsystem(), stepper.getState());
     rec.Frame(stepper.getTime(), src);
   };
-  double max_pos = 0, max_slope = 0;
-  // the boundary-element events of the variable-length bodies, recorded as they happen
+  const Checkpoint* resume = rec.resume_from();
+  double max_pos = 0, max_slope = 0, t0 = stepper.getTime();
+  RunningValues kept = values;
+  kept.insert(kept.end(), {{"max_coupling_error_m", &max_pos}, {"max_coupling_slope_error", &max_slope}, {"t_start", &t0}});
+  if (resume)
+    for (auto& [name, x] : kept) *x = resume->value(name);
+  // the boundary-element events of the variable-length bodies, recorded as they happen (on
+  // resume the bodies' events so far came with the checkpoint, and the recorder has them)
   std::vector<size_t> recorded(flex.getNumVariableLengthBodies(), 0);
+  for (int i = 0; resume && i < flex.getNumVariableLengthBodies(); ++i) recorded[i] = flex.getVariableLengthBody(i).events().size();
   const auto record_events = [&] {
     for (int i = 0; i < flex.getNumVariableLengthBodies(); ++i) {
       const auto& ev = flex.getVariableLengthBody(i).events();
@@ -213,13 +237,27 @@ void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBody
       }
     }
   };
-  row();
-  frame();
-  const double dt = p.real("dt"), t_end = t_end_arg >= 0 ? t_end_arg : p.real("t_end"), t0 = stepper.getTime();
+  const auto checkpoint = [&](long step) {
+    Checkpoint c;
+    c.step = step;
+    c.t = stepper.getTime();
+    c.has_stepper = true;
+    c.stepper = stepper.getCheckpoint();
+    for (const auto& [name, x] : kept) c.values.emplace_back(name, *x);
+    rec.SaveCheckpoint(c);
+  };
+  if (!resume) {
+    row();
+    frame();
+  }
+  const double dt = p.real("dt"), t_end = t_end_arg >= 0 ? t_end_arg : p.real("t_end");
   const long nsteps = std::max(1L, std::lround((t_end - t0) / dt));
   const int every = p.integer("output_every");
-  for (long k = 1; k <= nsteps; ++k) {
-    if (rec.StopRequested()) break;
+  for (long k = resume ? resume->step + 1 : 1; k <= nsteps; ++k) {
+    if (rec.StopRequested()) {
+      checkpoint(k - 1);
+      break;
+    }
     const StepReport sr = stepper.stepTo(t0 + (t_end - t0) * static_cast<double>(k) / nsteps);
     rec.AddSteps(sr.substeps);
     rec.AddNewtonIterations(sr.newton_iterations);
@@ -245,6 +283,7 @@ void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBody
     std::ostringstream os;
     os << "t = " << stepper.getTime();
     rec.Progress((stepper.getTime() - t0) / (t_end - t0), os.str());
+    if (rec.CheckpointDue(stepper.getTime())) checkpoint(k);
   }
   rec.SetResult("max_coupling_error_m", max_pos);
   if (flex.getNumVariableLengthBodies() > 0) {  // the conservation of the splits and merges

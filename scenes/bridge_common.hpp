@@ -11,6 +11,7 @@
 #include "ale/bridge/flexible_body_subsystem.hpp"
 #include "ale/bridge/generalized_alpha_stepper.hpp"
 #include "scene.hpp"
+#include "scene_common.hpp"
 
 namespace ale::scenes {
 
@@ -63,13 +64,23 @@ void AddPedestal(SimTK::SimbodyMatterSubsystem& matter);
 /// The rigid bodies' decorations at the poses of `s` as render primitives.
 std::vector<render::RigidPrimitive> RigidPrimitives(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s);
 
+/// Starts the stepper from `s` (stepper.initialize), or, when the run resumes
+/// (rec.resume_from()), from the checkpoint's stepper state (stepper.restore on `s`, a State of
+/// the system built again as for a fresh run). Throws CheckpointError for a checkpoint without
+/// a stepper state.
+void StartCoupled(bridge::GeneralizedAlphaStepper& stepper, const SimTK::State& s, Recorder& rec);
+
 /// Steps from the stepper's time to t_end in steps of dt, with a row every output_every steps,
 /// frames when the recorder wants them, step-cut events and interrupt checks. Records the largest
-/// coupling violation (summary: max_coupling_error_m, max_coupling_slope_error).
+/// coupling violation (summary: max_coupling_error_m, max_coupling_slope_error). Checkpoints:
+/// writes one when the recorder says one is due and when it stops on an interrupt (the stepper's
+/// state and `values`, a scene's running values); on resume (the stepper started by
+/// StartCoupled) it takes `values` from the checkpoint and continues after its step.
 void RunCoupled(const SimTK::MultibodySystem& system, const bridge::FlexibleBodySubsystem& flex,
                 bridge::GeneralizedAlphaStepper& stepper, const ParamSet& p, Recorder& rec,
                 const std::function<std::vector<double>()>& sensors, const std::vector<std::string>& names,
                 double t_end = -1.0,  ///< −1: the parameter t_end
-                bool sensors_every_step = false);  ///< call sensors() after every step (rows still every output_every)
+                bool sensors_every_step = false,  ///< call sensors() after every step (rows still every output_every)
+                const RunningValues& values = {});
 
 }  // namespace ale::scenes

@@ -105,6 +105,113 @@ class Reader {
 
 std::string Errno() { return std::strerror(errno); }
 
+// ---- version 3 blocks ----
+
+void WriteTangent(Writer& w, const KeptTangent& k) {
+  w.Pod<std::int64_t>(k.uses), w.Pod(k.t), w.Pod(k.h);
+  w.Vec(k.q), w.Vec(k.v), w.Vec(k.qdd), w.Vec(k.lambda);
+}
+
+KeptTangent ReadTangent(Reader& r) {
+  KeptTangent k;
+  k.uses = static_cast<int>(r.Pod<std::int64_t>());
+  k.t = r.Pod<double>(), k.h = r.Pod<double>();
+  k.q = r.Vec(), k.v = r.Vec(), k.qdd = r.Vec(), k.lambda = r.Vec();
+  return k;
+}
+
+void WriteEvent(Writer& w, const RemeshEvent& e) {
+  w.Pod<std::uint8_t>(e.kind == RemeshEvent::Kind::kSplit ? 0 : 1);
+  w.Pod(e.t), w.Pod<std::int32_t>(e.elements), w.Pod(e.boundary_length), w.Pod(e.h_layer);
+  w.Pod(e.energy_before), w.Pod(e.energy_after);
+  for (const Vec3* v : {&e.momentum_jump, &e.angular_momentum_jump})
+    for (int k = 0; k < 3; ++k) w.Pod((*v)[k]);
+}
+
+RemeshEvent ReadEvent(Reader& r) {
+  RemeshEvent e;
+  e.kind = r.Pod<std::uint8_t>() == 0 ? RemeshEvent::Kind::kSplit : RemeshEvent::Kind::kMerge;
+  e.t = r.Pod<double>(), e.elements = r.Pod<std::int32_t>(), e.boundary_length = r.Pod<double>(), e.h_layer = r.Pod<double>();
+  e.energy_before = r.Pod<double>(), e.energy_after = r.Pod<double>();
+  for (Vec3* v : {&e.momentum_jump, &e.angular_momentum_jump})
+    for (int k = 0; k < 3; ++k) (*v)[k] = r.Pod<double>();
+  return e;
+}
+
+void WriteStepper(Writer& w, const Checkpoint& c) {
+  w.Pod<std::uint8_t>(c.has_stepper ? 1 : 0);
+  if (!c.has_stepper) return;
+  const bridge::StepperCheckpoint& s = c.stepper;
+  w.Pod(s.t);
+  w.Vec(s.q), w.Vec(s.u), w.Vec(s.z);
+  w.Pod<std::uint64_t>(s.discrete.size());
+  for (const auto& d : s.discrete) w.Pod<std::int32_t>(d.subsystem), w.Pod<std::int32_t>(d.index), w.Pod<std::int32_t>(static_cast<int>(d.type)), w.Pod(d.value);
+  w.Vec(s.flex_q), w.Vec(s.flex_v), w.Vec(s.flex_a);
+  w.Pod<std::uint64_t>(s.variable_length.size());
+  for (const auto& b : s.variable_length) {
+    w.Vec(b.layers);
+    w.Pod<std::uint64_t>(b.events.size());
+    for (const auto& e : b.events) WriteEvent(w, e);
+  }
+  w.Vec(s.rigid_x), w.Vec(s.rigid_u), w.Vec(s.rigid_a);
+  w.Vec(s.coupling_geometry);
+  w.Vec(s.qdd), w.Vec(s.a_pseudo), w.Vec(s.lambda);
+  w.Pod(s.next_step);
+  WriteTangent(w, s.tangent);
+  w.Pod<std::int64_t>(s.steps), w.Pod<std::int64_t>(s.newton_iterations), w.Pod<std::int64_t>(s.remeshes);
+}
+
+void ReadStepper(Reader& r, Checkpoint* c) {
+  c->has_stepper = r.Pod<std::uint8_t>() != 0;
+  if (!c->has_stepper) return;
+  bridge::StepperCheckpoint& s = c->stepper;
+  s.t = r.Pod<double>();
+  s.q = r.Vec(), s.u = r.Vec(), s.z = r.Vec();
+  for (std::size_t i = 0, n = r.Count(20); i < n; ++i) {
+    bridge::StepperCheckpoint::Discrete d;
+    d.subsystem = r.Pod<std::int32_t>();
+    d.index = r.Pod<std::int32_t>();
+    const std::int32_t type = r.Pod<std::int32_t>();
+    if (type < 0 || type > 2) r.Bad("discrete variable of unknown type " + std::to_string(type));
+    d.type = static_cast<bridge::StepperCheckpoint::Discrete::Type>(type);
+    d.value = r.Pod<double>();
+    s.discrete.push_back(d);
+  }
+  s.flex_q = r.Vec(), s.flex_v = r.Vec(), s.flex_a = r.Vec();
+  for (std::size_t i = 0, n = r.Count(16); i < n; ++i) {
+    bridge::StepperCheckpoint::VariableLength b;
+    b.layers = r.Reals();
+    for (std::size_t j = 0, m = r.Count(81); j < m; ++j) b.events.push_back(ReadEvent(r));
+    s.variable_length.push_back(std::move(b));
+  }
+  s.rigid_x = r.Vec(), s.rigid_u = r.Vec(), s.rigid_a = r.Vec();
+  s.coupling_geometry = r.Reals();
+  s.qdd = r.Vec(), s.a_pseudo = r.Vec(), s.lambda = r.Vec();
+  s.next_step = r.Pod<double>();
+  s.tangent = ReadTangent(r);
+  s.steps = r.Pod<std::int64_t>(), s.newton_iterations = r.Pod<std::int64_t>(), s.remeshes = r.Pod<std::int64_t>();
+}
+
+void WriteStatics(Writer& w, const Checkpoint& c) {
+  w.Pod<std::uint8_t>(c.has_statics ? 1 : 0);
+  if (!c.has_statics) return;
+  const StaticProgress& p = c.statics;
+  w.Pod(p.lambda), w.Pod(p.increment), w.Pod(p.last_step);
+  w.Pod<std::int64_t>(p.steps), w.Pod<std::int64_t>(p.newton_iterations), w.Pod<std::int64_t>(p.cuts);
+  w.Vec(p.mu), w.Vec(p.q_prev), w.Vec(p.mu_prev);
+}
+
+void ReadStatics(Reader& r, Checkpoint* c) {
+  c->has_statics = r.Pod<std::uint8_t>() != 0;
+  if (!c->has_statics) return;
+  StaticProgress& p = c->statics;
+  p.lambda = r.Pod<double>(), p.increment = r.Pod<double>(), p.last_step = r.Pod<double>();
+  p.steps = static_cast<int>(r.Pod<std::int64_t>());
+  p.newton_iterations = r.Pod<std::int64_t>();
+  p.cuts = static_cast<int>(r.Pod<std::int64_t>());
+  p.mu = r.Vec(), p.q_prev = r.Vec(), p.mu_prev = r.Vec();
+}
+
 }  // namespace
 
 double Checkpoint::value(const std::string& name) const {
@@ -129,6 +236,8 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
   w.Vec(c.layers);
   w.Pod<std::uint64_t>(c.values.size());
   for (const auto& [k, v] : c.values) w.Str(k), w.Pod(v);
+  WriteStepper(w, c);
+  WriteStatics(w, c);
   w.Pod<std::uint64_t>(c.columns.size());
   for (const auto& s : c.columns) w.Str(s);
   w.Pod<std::int64_t>(c.rows), w.Pod<std::int64_t>(c.history_bytes);
@@ -181,8 +290,8 @@ Checkpoint ReadCheckpoint(const std::string& path) {
   const auto order = h.Pod<std::uint32_t>();
   const auto size = h.Pod<std::uint64_t>();
   if (order != kByteOrder) throw CheckpointError("checkpoint '" + path + "' was written on a machine of another byte order");
-  if (version != Checkpoint::kVersion && version != 1)
-    throw CheckpointError("checkpoint '" + path + "' has format version " + std::to_string(version) + "; this ale_scene reads version " +
+  if (version < 1 || version > Checkpoint::kVersion)
+    throw CheckpointError("checkpoint '" + path + "' has format version " + std::to_string(version) + "; this ale_scene reads versions 1 to " +
                           std::to_string(Checkpoint::kVersion));
   if (size > kMaxPayload || all.size() != kHead + size + kTail)
     throw CheckpointError("checkpoint '" + path + "' is truncated or has trailing bytes (" + std::to_string(all.size()) + " bytes for a payload of " +
@@ -213,6 +322,10 @@ Checkpoint ReadCheckpoint(const std::string& path) {
   for (std::size_t i = 0, n = r.Count(16); i < n; ++i) {
     std::string k = r.Str();
     c.values.emplace_back(std::move(k), r.Pod<double>());
+  }
+  if (version >= 3) {
+    ReadStepper(r, &c);
+    ReadStatics(r, &c);
   }
   for (std::size_t i = 0, n = r.Count(8); i < n; ++i) c.columns.push_back(r.Str());
   c.rows = r.Pod<std::int64_t>(), c.history_bytes = r.Pod<std::int64_t>();

@@ -10,7 +10,12 @@
 //   "ALECKPT\0" | u32 version | u32 0x01020304 (byte-order check) | u64 payload bytes |
 //   payload | u64 FNV-1a 64 of the payload
 // Version 2 appends the kept tangent (GeneralizedAlpha::KeptTangent) to the generalized-α block;
-// version 1 files are read as having none.
+// version 1 files are read as having none. Version 3 appends, after the running values, the
+// Simbody-bridge block (ale::bridge::StepperCheckpoint: the Simbody State's q, u, z and plain
+// discrete variables, the flexible model's state, every variable-length body's layers and events,
+// the rigid unknowns, the couplings' attachment geometry, the coupled integrator's history) and
+// the statics block (ale::StaticProgress: load factor, next increment, the secant predictor's
+// previous state, multipliers); version 1 and 2 files are read as having neither.
 // written to DIR/checkpoint.bin.tmp, fsync'ed, then renamed over DIR/checkpoint.bin, so a reader
 // sees the previous checkpoint or the new one, never a torn file.
 #pragma once
@@ -23,6 +28,8 @@
 
 #include <Eigen/Core>
 
+#include "ale/bridge/stepper_checkpoint.hpp"
+#include "ale/static_solver.hpp"
 #include "scene.hpp"
 
 namespace ale {
@@ -39,7 +46,7 @@ class CheckpointError : public std::runtime_error {
 };
 
 struct Checkpoint {
-  static constexpr std::uint32_t kVersion = 2;
+  static constexpr std::uint32_t kVersion = 3;
 
   // ---- the scene (filled by the scene) ----
   std::string scene;
@@ -58,6 +65,14 @@ struct Checkpoint {
   std::vector<double> layers;  ///< moving beams: material coordinates of the node layers
   /// A scene's own running values (damping work, maxima, ...), by name.
   std::vector<std::pair<std::string, double>> values;
+  /// Simbody-bridge scenes: the coupled stepper's state and history (then q, v, a and the ga_*
+  /// fields above are unused).
+  bool has_stepper = false;
+  bridge::StepperCheckpoint stepper;
+  /// Statics: the load stepping's progress after the increment that reached t = λ (q holds the
+  /// Model's coordinates there).
+  bool has_statics = false;
+  StaticProgress statics;
 
   // ---- the recorder (filled by the recorder) ----
   std::vector<std::string> columns;

@@ -93,16 +93,18 @@ class CantileverScene : public Scene {
     mode.choices = {"static", "dynamic"};
     p.push_back(mode);
     Append(&p, SolverParams());
-    p.push_back(CheckpointEveryParam());
+    ParamSpec every = CheckpointEveryParam();
+    every.meaning = "mode=dynamic: write DIR/checkpoint.bin every this much simulated time [s]; mode=static: after the "
+                    "load increment that reaches each multiple of this load factor lambda [-] (0.25: at lambda = 0.25, "
+                    "0.5, 0.75); ale_scene resume DIR continues from the last one; 0: only when interrupted";
+    p.push_back(every);
     return p;
   }
-  bool SupportsCheckpoints(const ParamSet& p) const override { return p.choice("mode") == "dynamic"; }
+  bool SupportsCheckpoints(const ParamSet& p) const override {
+    return p.choice("mode") == "dynamic" || StaticsCheckpointable(p);
+  }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), W = p.real("width"), H = p.real("height");
-    if (p.choice("mode") == "static" && p.real("checkpoint_every") > 0.0) {
-      throw ParameterError("parameter 'checkpoint_every' = '" + FormatReal(p.real("checkpoint_every")) +
-                           "' needs mode=dynamic: statics write no checkpoints (set checkpoint_every=0) [s]");
-    }
     const Material mat{p.real("E"), p.real("nu"), p.real("rho")};
     auto b = MakeBeam(L, W, H, p.integer("elements"), mat, ElementOptionsFrom(p), p.real("damping"));
     Model& m = b->model;
@@ -155,8 +157,10 @@ class HelixScene : public Scene {
         OutputEveryParam(10),
     };
     Append(&p, SolverParams("mixed"));
+    p.push_back(CheckpointEveryLoadParam());
     return p;
   }
+  bool SupportsCheckpoints(const ParamSet& p) const override { return StaticsCheckpointable(p); }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), s = p.real("side");
     const Material mat{p.real("E"), p.real("nu"), p.real("rho")};

@@ -52,10 +52,12 @@ class SpinUpScene : public Scene {
         RhoInfParam("0.8"),
         OutputEveryParam(5),
         ThreadsParam(),
+        CheckpointEveryParam(),
     };
     p.insert(p.end(), more.begin(), more.end());
     return p;
   }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
   void Run(const ParamSet& p, Recorder& rec) override {
     SimTK::MultibodySystem system;
@@ -77,7 +79,7 @@ class SpinUpScene : public Scene {
     SimTK::State s = system.realizeTopology();
 
     bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
-    stepper.initialize(s);
+    StartCoupled(stepper, s, rec);
     BeamSensors tip;
     tip.width = bs.width;
     tip.height = bs.height;
@@ -99,7 +101,8 @@ class SpinUpScene : public Scene {
     for (const char* n : {"hub_angle", "tip_chordwise"}) names.push_back(n);
     for (const auto& n : EnergyNames()) names.push_back(n);
     names.push_back("coupling_error");
-    RunCoupled(system, flex, stepper, p, rec, sensors, names);
+    RunCoupled(system, flex, stepper, p, rec, sensors, names, -1.0, false,
+               {{"tip_chordwise_min", &chord_min}, {"tip_chordwise_max", &chord_max}});
     rec.SetResult("tip_chordwise_min", chord_min);
     rec.SetResult("tip_chordwise_max", chord_max);
   }
@@ -131,10 +134,12 @@ class FreeSpinScene : public Scene {
         RhoInfParam("1"),
         OutputEveryParam(10),
         ThreadsParam(),
+        CheckpointEveryParam(),
     };
     p.insert(p.end(), more.begin(), more.end());
     return p;
   }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
   void Run(const ParamSet& p, Recorder& rec) override {
     SimTK::MultibodySystem system;
@@ -158,7 +163,7 @@ class FreeSpinScene : public Scene {
     hub.setOneU(s, 0, w0);
 
     bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
-    stepper.initialize(s);
+    StartCoupled(stepper, s, rec);
     BeamSensors tip;
     tip.width = bs.width;
     tip.height = bs.height;
@@ -166,7 +171,7 @@ class FreeSpinScene : public Scene {
       const SimTK::SpatialVec mom = matter.calcSystemMomentumAboutGroundOrigin(stepper.getState());
       return mom[0][2] + CalcAngularMomentum(flex.getModel(), Vec3::Zero()).z();
     };
-    const double Lz0 = Lz();
+    double Lz0 = Lz();  // on resume: the checkpoint's (RunCoupled)
     double E0 = std::numeric_limits<double>::quiet_NaN(), max_dE = 0, max_dL = 0;
     const auto sensors = [&] {
       const Model& m = flex.getModel();
@@ -189,7 +194,8 @@ class FreeSpinScene : public Scene {
     for (const char* n : {"hub_angle", "hub_rate", "tip_chordwise", "Lz"}) names.push_back(n);
     for (const auto& n : EnergyNames()) names.push_back(n);
     names.push_back("coupling_error");
-    RunCoupled(system, flex, stepper, p, rec, sensors, names);
+    RunCoupled(system, flex, stepper, p, rec, sensors, names, -1.0, false,
+               {{"Lz0", &Lz0}, {"E_total0", &E0}, {"max_E_total_drift_J", &max_dE}, {"max_Lz_drift", &max_dL}});
     rec.SetResult("Lz0", Lz0);
     rec.SetResult("max_Lz_drift_rel", max_dL / std::max(std::abs(Lz0), 1e-300));
     rec.SetResult("E_total0", E0);

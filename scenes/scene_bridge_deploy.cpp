@@ -60,8 +60,10 @@ class HubDeployScene : public Scene {
         LinearSolverParam(),
         ReuseTangentParam(),
         ThreadsParam(),
+        CheckpointEveryParam(),
     };
   }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
   void Run(const ParamSet& p, Recorder& rec) override {
     VariableLengthBodySpec spec;
@@ -113,7 +115,7 @@ class HubDeployScene : public Scene {
     if (!driven) hub.setOneU(s, 0, w0);
 
     bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
-    stepper.initialize(s);
+    StartCoupled(stepper, s, rec);
     const double rhoA = spec.options.material.rho * spec.width * spec.thickness;
     double max_mass_err = 0;
 
@@ -126,7 +128,7 @@ class HubDeployScene : public Scene {
       const SimTK::SpatialVec mom = matter.calcSystemMomentumAboutGroundOrigin(stepper.getState());
       return mom[0][2] + CalcAngularMomentum(flex.getModel(), Vec3::Zero()).z();
     };
-    const double Lz0 = Lz();
+    double Lz0 = Lz();  // on resume: the checkpoint's (RunCoupled)
     double max_dL = 0;
     const auto sensors = [&] {
       const Model& m = flex.getModel();
@@ -148,7 +150,8 @@ class HubDeployScene : public Scene {
     for (const char* n : {"hub_angle", "hub_rate", "tip_chordwise", "length", "n_elements", "mass", "Lz"}) names.push_back(n);
     for (const auto& n : EnergyNames()) names.push_back(n);
     names.push_back("coupling_error");
-    RunCoupled(system, flex, stepper, p, rec, sensors, names, t_end);
+    RunCoupled(system, flex, stepper, p, rec, sensors, names, t_end, false,
+               {{"Lz0", &Lz0}, {"max_Lz_drift", &max_dL}, {"max_mass_error_kg", &max_mass_err}});
     rec.SetResult("Lz0", Lz0);
     rec.SetResult("max_Lz_drift_rel", max_dL / std::max(std::abs(Lz0), 1e-300));
     double max_jump = 0;

@@ -95,6 +95,13 @@ ParamSpec CheckpointEveryParam() {
                    "last one); 0: only when interrupted",
                    0.0, 1e6);
 }
+ParamSpec CheckpointEveryLoadParam() {
+  return RealParam("checkpoint_every", "0", "-",
+                   "write DIR/checkpoint.bin after the load increment that reaches each multiple of this load factor "
+                   "lambda (0.25: at lambda = 0.25, 0.5, 0.75; ale_scene resume DIR continues from the last one); 0: "
+                   "only when interrupted",
+                   0.0, 1.0);
+}
 ParamSpec ReuseTangentParam(int def) {
   return IntParam("reuse_tangent", def,
                   "Newton solves per factorised tangent (1 = full Newton; dynamics keep the factorisation across "
@@ -183,17 +190,41 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
   std::vector<std::string> cols{"lambda"};
   cols.insert(cols.end(), names.begin(), names.end());
   rec.SetColumns(cols);
-  m.SetLoadFactor(0.0);
-  rec.Row(Row(0.0, sensors()));
-  if (rec.WantsFrame(0.0)) rec.Frame(0.0, FrameSource::AllBodies(m));
   StaticOptions so;
   so.load_steps = p.integer("load_steps");
   so.adaptive = p.boolean("adaptive");
   so.newton = NewtonOptionsFrom(p);
   m.SetThreads(ThreadsFrom(p));
+  // Checkpoints after converged increments (checkpoint_every in units of λ); only full Newton
+  // repeats itself from one: modified Newton keeps a factorisation across increments.
+  const bool checkpoints = StaticsCheckpointable(p);
+  const double every_lambda = p.real("checkpoint_every");
+  if (every_lambda > 0.0 && !checkpoints) {
+    throw ParameterError("parameter 'checkpoint_every' = '" + FormatReal(every_lambda) + "' needs reuse_tangent = 1 in statics (it is " +
+                         std::to_string(p.integer("reuse_tangent")) +
+                         "): a modified Newton's factorisation kept across load increments is not part of a checkpoint");
+  }
+  const Checkpoint* resume = rec.resume_from();
   const int every = p.integer("output_every");
   int count = 0;
   double last_row = 0.0;
+  if (resume) {
+    if (!resume->has_statics)
+      throw CheckpointError("checkpoint of scene '" + resume->scene + "' holds no load stepping (written by another version?)");
+    if (resume->q.size() != m.num_coordinates())
+      throw CheckpointError("checkpoint of scene '" + resume->scene + "' does not fit the model rebuilt from its parameters: " +
+                            std::to_string(resume->q.size()) + " coordinates in the checkpoint, " +
+                            std::to_string(m.num_coordinates()) + " in the model");
+    m.upd_q() = resume->q;
+    m.SetLoadFactor(resume->statics.lambda);
+    count = resume->statics.steps;
+    last_row = resume->value("last_row_lambda");
+    so.resume = &resume->statics;
+  } else {
+    m.SetLoadFactor(0.0);
+    rec.Row(Row(0.0, sensors()));
+    if (rec.WantsFrame(0.0)) rec.Frame(0.0, FrameSource::AllBodies(m));
+  }
   so.on_step = [&](double lambda, int iters) {
     (void)iters;
     rec.AddSteps(1);
@@ -206,8 +237,30 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
     os << "lambda " << lambda;
     rec.Progress(lambda, os.str());
   };
+  StaticProgress last;
+  bool have_last = false;
+  const auto checkpoint = [&](const StaticProgress& pr) {
+    Checkpoint c;
+    c.step = pr.steps;
+    c.t = pr.lambda;  // λ plays the time
+    c.q = m.q();
+    c.has_statics = true;
+    c.statics = pr;
+    c.values = {{"last_row_lambda", last_row}};
+    rec.SaveCheckpoint(c);
+  };
+  if (checkpoints) {
+    so.on_progress = [&](const StaticProgress& pr) {
+      last = pr;
+      have_last = true;
+      if (pr.lambda < 1.0 && rec.CheckpointDue(pr.lambda)) checkpoint(pr);
+    };
+  }
   so.stop_requested = [&] { return rec.StopRequested(); };
   StaticResult r = SolveStatic(m, so);
+  // An interrupted stepping leaves a checkpoint at its last converged increment (before the
+  // summary's counters take this run's Newton iterations: the resumed run adds them all).
+  if (!r.converged && rec.StopRequested() && have_last) checkpoint(last);
   rec.AddNewtonIterations(r.newton_iterations);
   if (r.cuts > 0) rec.SetResult("load_step_cuts", r.cuts);
   if (!r.converged) {
@@ -217,6 +270,8 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
   }
   return r;
 }
+
+bool StaticsCheckpointable(const ParamSet& p) { return p.integer("reuse_tangent") == 1; }
 
 long StepCount(double t_end, double dt) {
   const double n = t_end / dt;

@@ -73,8 +73,10 @@ class CraneScene : public Scene {
         LinearSolverParam(),
         ReuseTangentParam(),
         ThreadsParam(),
+        CheckpointEveryParam(),
     };
   }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
   void Run(const ParamSet& p, Recorder& rec) override {
     CraneConfig c;
@@ -163,7 +165,7 @@ class CraneScene : public Scene {
     payload.setQToFitTranslation(s, SimTK::Vec3(c.boom_length, c.boom_height - c.L0 - a / 2, 0));
 
     bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
-    stepper.initialize(s);
+    StartCoupled(stepper, s, rec);
     const auto sensors = [&] {
       const SimTK::State& st = stepper.getState();
       const Model& m = flex.getModel();

@@ -100,8 +100,10 @@ class WinchScene : public Scene {
         LinearSolverParam(),
         ReuseTangentParam(),
         ThreadsParam(),
+        CheckpointEveryParam(),
     };
   }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L_min = p.real("L_min"), L_max = p.real("L_max"), nominal = p.real("nominal");
@@ -168,10 +170,10 @@ class WinchScene : public Scene {
     payload.setQToFitTranslation(s, SimTK::Vec3(0, -L0 - a / 2, 0));
 
     bridge::GeneralizedAlphaStepper stepper(system, flex, StepperOptionsFrom(p));
-    stepper.initialize(s);
+    StartCoupled(stepper, s, rec);
 
     const Vec3 gv(0, -g, 0);
-    const double e0 = CoupledEnergyValues(system, flex, stepper.getState())[3];
+    double e0 = CoupledEnergyValues(system, flex, stepper.getState())[3];  // on resume: the checkpoint's
     double W_motor = 0, W_brake = 0, E_flux = 0, t_prev = stepper.getTime();
     double P_motor_prev = 0, P_brake_prev = 0, flux_prev = 0, max_balance = 0, max_energy = std::abs(e0);
     const auto powers = [&](double* pm, double* pb, double* fl) {
@@ -212,7 +214,10 @@ class WinchScene : public Scene {
     for (const char* n : {"W_motor", "E_flux", "energy_balance", "coupling_error"}) names.push_back(n);
     // sensors() integrates the powers: it must see every step, so rows come every step here and
     // output_every thins the recorded rows only
-    RunCoupled(system, flex, stepper, p, rec, sensors, names, -1.0, /*sensors_every_step=*/true);
+    RunCoupled(system, flex, stepper, p, rec, sensors, names, -1.0, /*sensors_every_step=*/true,
+               {{"E_total0", &e0}, {"W_motor", &W_motor}, {"W_brake", &W_brake}, {"E_flux", &E_flux}, {"t_prev", &t_prev},
+                {"P_motor_prev", &P_motor_prev}, {"P_brake_prev", &P_brake_prev}, {"flux_prev", &flux_prev},
+                {"max_energy_balance_J", &max_balance}, {"max_energy_J", &max_energy}});
     rec.SetResult("max_energy_balance_J", max_balance);
     rec.SetResult("max_energy_J", max_energy);
     // the brake's terminal rate if the strip weighed nothing: c θ̇ = r m_p g

@@ -2,7 +2,9 @@
 // guards (version, checksum, atomic write), and runs that are cut short — rows after the
 // checkpoint garbled, or the process interrupted by SIGINT — and resumed, compared with an
 // independent uninterrupted run of the same scene: history.csv must be identical byte for byte,
-// and the summary's counters, events and results equal.
+// and the summary's counters, events and results equal. The same for the Simbody-bridge scenes
+// (the Simbody State, the flexible mesh and the coupled integrator's history round-trip, across a
+// split or a merge too) and for statics (checkpoints after load increments).
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -59,7 +61,7 @@ std::string Quote(const std::string& s) {
 }
 
 class SceneCheckpoint : public ::testing::Test {
- protected:
+ public:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("ale_test_ckpt_" + std::to_string(::getpid()) + "_" +
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -212,6 +214,114 @@ TEST_F(SceneCheckpoint, CorruptTruncatedOrOtherVersionIsRefused) {
   EXPECT_NE(message().find("no checkpoint"), std::string::npos) << message();
 }
 
+// Cuts the two version-3 blocks (bridge, statics: one flag byte each when absent) out of a file
+// written from Sample() with neither: they follow the running values {"max", NaN}.
+void EraseVersionThreeBlocks(std::string* all) {
+  const std::string key = std::string("\x03\0\0\0\0\0\0\0", 8) + "max";
+  const std::size_t at = all->find(key);
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t flags = at + key.size() + sizeof(double);
+  ASSERT_EQ(all->substr(flags, 2), std::string("\0\0", 2));
+  all->erase(flags, 2);
+}
+
+/// Re-seals a payload edited in place: version, size field, FNV-1a 64 checksum.
+void Reseal(std::string* all, std::uint32_t version) {
+  constexpr std::size_t kHead = 8 + 4 + 4 + 8;
+  const std::string payload = all->substr(kHead, all->size() - kHead - 8);
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : payload) h = (h ^ ch) * 1099511628211ull;
+  const std::uint64_t size = payload.size();
+  std::memcpy(&(*all)[8], &version, sizeof version);
+  std::memcpy(&(*all)[16], &size, sizeof size);
+  std::memcpy(&(*all)[all->size() - 8], &h, sizeof h);
+}
+
+// The Simbody-bridge block (StepperCheckpoint) and the statics block round-trip bit for bit.
+TEST_F(SceneCheckpoint, BridgeAndStaticsBlocksRoundTripBitForBit) {
+  const std::string path = (dir_ / "c.bin").string();
+  Checkpoint c = Sample();
+  c.has_stepper = true;
+  ale::bridge::StepperCheckpoint& s = c.stepper;
+  s.t = 0.25;
+  s.q = Eigen::VectorXd::LinSpaced(3, 0.1, 0.3);
+  s.u = -s.q;
+  s.z = Eigen::VectorXd::LinSpaced(6, -1, 1);
+  s.discrete.push_back({1, 0, ale::bridge::StepperCheckpoint::Discrete::Type::kInt, 216.0});
+  s.discrete.push_back({0, 3, ale::bridge::StepperCheckpoint::Discrete::Type::kBool, 1.0});
+  s.flex_q = Eigen::VectorXd::Constant(4, 1.5), s.flex_v = -s.flex_q, s.flex_a = 2 * s.flex_q;
+  ale::RemeshEvent e;
+  e.kind = ale::RemeshEvent::Kind::kMerge;
+  e.t = 0.2, e.elements = 3, e.boundary_length = 0.29, e.h_layer = 1.2, e.energy_before = 5, e.energy_after = 5.001;
+  e.momentum_jump = ale::Vec3(1e-17, -2e-17, 0), e.angular_momentum_jump = ale::Vec3(0, 0, 3e-16);
+  s.variable_length.push_back({{0, 0.6, 1.2, 1.45}, {e}});
+  s.rigid_x = Eigen::VectorXd::Constant(1, 0.7), s.rigid_u = Eigen::VectorXd::Constant(1, 2), s.rigid_a = Eigen::VectorXd::Constant(1, -3);
+  s.coupling_geometry = {0.1, 0.2, 0.3, std::nan("")};
+  s.qdd = Eigen::VectorXd::Constant(5, 0.5), s.a_pseudo = -s.qdd, s.lambda = Eigen::VectorXd::Constant(2, 9);
+  s.next_step = 1e-3;
+  s.tangent.uses = 2, s.tangent.t = 0.25, s.tangent.h = 1e-3;
+  s.tangent.q = s.qdd, s.tangent.v = s.qdd, s.tangent.qdd = s.qdd, s.tangent.lambda = s.lambda;
+  s.steps = 250, s.newton_iterations = 600, s.remeshes = 1;
+  c.has_statics = true;
+  c.statics.lambda = 0.5, c.statics.increment = 0.125, c.statics.last_step = 0.125, c.statics.steps = 4;
+  c.statics.newton_iterations = 17, c.statics.cuts = 1;
+  c.statics.mu = Eigen::VectorXd::Constant(2, 3), c.statics.q_prev = Eigen::VectorXd::Constant(5, 4), c.statics.mu_prev = -c.statics.mu;
+  ale::scenes::WriteCheckpoint(path, c);
+  const Checkpoint r = ale::scenes::ReadCheckpoint(path);
+  ASSERT_TRUE(r.has_stepper);
+  const ale::bridge::StepperCheckpoint& g = r.stepper;
+  EXPECT_EQ(g.t, s.t);
+  EXPECT_EQ(g.q, s.q);
+  EXPECT_EQ(g.u, s.u);
+  EXPECT_EQ(g.z, s.z);
+  ASSERT_EQ(g.discrete.size(), 2u);
+  EXPECT_EQ(g.discrete[0].value, 216.0);
+  EXPECT_EQ(g.discrete[1].type, ale::bridge::StepperCheckpoint::Discrete::Type::kBool);
+  EXPECT_EQ(g.discrete[1].index, 3);
+  EXPECT_EQ(g.flex_a, s.flex_a);
+  ASSERT_EQ(g.variable_length.size(), 1u);
+  EXPECT_EQ(g.variable_length[0].layers, s.variable_length[0].layers);
+  ASSERT_EQ(g.variable_length[0].events.size(), 1u);
+  const ale::RemeshEvent& ge = g.variable_length[0].events[0];
+  EXPECT_EQ(ge.kind, e.kind);
+  EXPECT_EQ(ge.elements, 3);
+  EXPECT_EQ(ge.energy_after, e.energy_after);
+  EXPECT_EQ(ge.momentum_jump, e.momentum_jump);
+  EXPECT_EQ(ge.angular_momentum_jump, e.angular_momentum_jump);
+  EXPECT_EQ(g.rigid_a, s.rigid_a);
+  ASSERT_EQ(g.coupling_geometry.size(), 4u);
+  EXPECT_TRUE(std::isnan(g.coupling_geometry[3]));
+  EXPECT_EQ(g.lambda, s.lambda);
+  EXPECT_EQ(g.next_step, s.next_step);
+  EXPECT_EQ(g.tangent.uses, 2);
+  EXPECT_EQ(g.tangent.lambda, s.tangent.lambda);
+  EXPECT_EQ(g.remeshes, 1);
+  ASSERT_TRUE(r.has_statics);
+  EXPECT_EQ(r.statics.increment, 0.125);
+  EXPECT_EQ(r.statics.steps, 4);
+  EXPECT_EQ(r.statics.cuts, 1);
+  EXPECT_EQ(r.statics.q_prev, c.statics.q_prev);
+  EXPECT_EQ(r.statics.mu_prev, c.statics.mu_prev);
+  EXPECT_EQ(r.results.size(), 2u);  // what follows the blocks is read in place
+}
+
+// A version-2 file (before the bridge and statics blocks) is read as having neither.
+TEST_F(SceneCheckpoint, VersionTwoFileIsReadWithoutBridgeOrStaticsBlocks) {
+  const std::string path = (dir_ / "c.bin").string();
+  const Checkpoint c = Sample();
+  ale::scenes::WriteCheckpoint(path, c);
+  std::string all = Slurp(path);
+  EraseVersionThreeBlocks(&all);
+  Reseal(&all, 2);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << all;
+  const Checkpoint r = ale::scenes::ReadCheckpoint(path);
+  EXPECT_FALSE(r.has_stepper);
+  EXPECT_FALSE(r.has_statics);
+  EXPECT_EQ(r.ga_tangent_uses, c.ga_tangent_uses);
+  EXPECT_EQ(r.ga_tangent_lambda, c.ga_tangent_lambda);
+  EXPECT_EQ(r.events.size(), 1u);
+}
+
 // A version-1 file (written before checkpoints carried modified Newton's kept tangent) is
 // still read, as having no kept tangent. It is made here from a version-2 file by cutting the
 // tangent block out of the payload and re-sealing it (size field, FNV-1a 64 checksum).
@@ -222,7 +332,6 @@ TEST_F(SceneCheckpoint, VersionOneFileIsReadWithoutAKeptTangent) {
   c.ga_tangent_q = c.ga_tangent_v = c.ga_tangent_qdd = c.ga_tangent_lambda = Eigen::VectorXd();
   ale::scenes::WriteCheckpoint(path, c);
   std::string all = Slurp(path);
-  constexpr std::size_t kHead = 8 + 4 + 4 + 8;
   // The block follows ga_lambda, whose last double is 1e-300: i64 −1, t, h, four empty vectors.
   const double tiny = 1e-300;
   const std::string marker(reinterpret_cast<const char*>(&tiny), sizeof tiny);
@@ -234,14 +343,8 @@ TEST_F(SceneCheckpoint, VersionOneFileIsReadWithoutAKeptTangent) {
   ASSERT_EQ(uses, -1);
   constexpr std::size_t kBlock = 8 + 8 + 8 + 4 * 8;
   all.erase(at, kBlock);
-  std::string payload = all.substr(kHead, all.size() - kHead - 8);
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : payload) h = (h ^ ch) * 1099511628211ull;
-  const std::uint32_t one = 1;
-  const std::uint64_t size = payload.size();
-  std::memcpy(&all[8], &one, sizeof one);
-  std::memcpy(&all[16], &size, sizeof size);
-  std::memcpy(&all[all.size() - 8], &h, sizeof h);
+  EraseVersionThreeBlocks(&all);
+  Reseal(&all, 1);
   std::ofstream(path, std::ios::binary | std::ios::trunc) << all;
   const Checkpoint r = ale::scenes::ReadCheckpoint(path);
   EXPECT_EQ(r.ga_tangent_uses, -1);
@@ -339,11 +442,13 @@ TEST_F(SceneCheckpoint, MovingBeamResumeAcrossInsertAndRemoveEqualsUninterrupted
 }
 
 // SIGINT part-way: exit 130, a checkpoint at the stop; `resume` then finishes the run, equal to
-// an uninterrupted one (pendulum: RunDynamics; deploy: the moving-beam loop, before its split).
+// an uninterrupted one (pendulum: RunDynamics; deploy: the moving-beam loop, before its split;
+// free_spin: the Simbody-bridge loop).
 TEST_F(SceneCheckpoint, InterruptWritesCheckpointAndResumeFinishesTheRun) {
   const std::vector<std::pair<std::string, std::map<std::string, std::string>>> cases = {
       {"pendulum", {{"t_end", "3"}, {"elements", "1"}}},
       {"deploy", {{"speed", "0.5"}, {"t_end", "0.7"}, {"dt", "5e-3"}, {"output_every", "1"}}},
+      {"free_spin", {{"t_end", "1"}, {"elements", "2"}, {"output_every", "1"}}},
   };
   for (const auto& [scene, set] : cases) {
     ASSERT_EQ(RunCli(scene, set, dir_ / (scene + "_ref")), 0) << scene;
@@ -381,20 +486,88 @@ TEST_F(SceneCheckpoint, InterruptWritesCheckpointAndResumeFinishesTheRun) {
   }
 }
 
+/// Runs `scene` with `set` without checkpoints (reference) and with checkpoint_every = `every`,
+/// checks that the reference has an event after the last checkpoint when `event_after` names
+/// one, garbles the rows after the checkpoint and resumes: the resumed run must equal the
+/// reference. Returns the checkpoint.
+Checkpoint ResumeAndCompare(const SceneCheckpoint& t, const fs::path& dir, const std::string& scene,
+                            const std::map<std::string, std::string>& set, const std::string& every,
+                            const std::string& event_after = "");
+
+// Bridge scenes without a variable-length body: a free hub with a bent beam (free_spin; full
+// Newton, and modified Newton whose kept tangent the checkpoint carries) and a prescribed
+// spin-up (spinup: the hub's Motion, the rigid unknowns all prescribed).
+TEST_F(SceneCheckpoint, BridgeSpinResumeEqualsUninterruptedRun) {
+  const Checkpoint a = ResumeAndCompare(*this, dir_ / "free", "free_spin",
+                                        {{"t_end", "0.06"}, {"elements", "2"}, {"output_every", "3"}}, "0.025");
+  EXPECT_TRUE(a.has_stepper);
+  EXPECT_NEAR(a.t, 0.05, 1e-12);
+  EXPECT_EQ(a.stepper.rigid_x.size(), 1);  // the hub's pin
+  EXPECT_GT(a.value("Lz0"), 0.0);
+  const Checkpoint b = ResumeAndCompare(*this, dir_ / "free_mn", "free_spin",
+                                        {{"t_end", "0.06"}, {"elements", "2"}, {"reuse_tangent", "3"}}, "0.025");
+  EXPECT_GE(b.stepper.tangent.uses, 0);
+  ResumeAndCompare(*this, dir_ / "spin", "spinup", {{"t_end", "0.5"}, {"elements", "3"}, {"output_every", "2"}}, "0.2");
+}
+
+// Variable-length bodies on the bridge, the checkpoint before a split (hub_deploy: the beam
+// deploys at 1 m/s, its boundary element exceeds L_max = 0.9 m at t = 0.3 s) and before a merge
+// (winch: a motor reels the strip in; the powers are integrated every step, the energy ledger
+// W_motor, E_flux, ... comes with the checkpoint).
+TEST_F(SceneCheckpoint, VariableLengthBridgeResumeAcrossSplitAndMergeEqualsUninterruptedRun) {
+  const Checkpoint h = ResumeAndCompare(*this, dir_ / "hub", "hub_deploy",
+                                        {{"speed", "1"}, {"t_end", "0.4"}, {"output_every", "3"}}, "0.25", "insert");
+  ASSERT_EQ(h.stepper.variable_length.size(), 1u);
+  EXPECT_EQ(h.stepper.variable_length[0].layers.size(), 4u);  // 3 elements before the split
+  const Checkpoint w = ResumeAndCompare(*this, dir_ / "winch", "winch",
+                                        {{"drive", "motor"}, {"motor_torque", "60"}, {"L_min", "0.45"}, {"L_max", "1.2"},
+                                         {"nominal", "0.6"}, {"t_end", "0.36"}, {"dt", "4e-3"}},
+                                        "0.25", "remove");
+  EXPECT_NE(w.value("W_motor"), 0.0);
+  EXPECT_EQ(w.stepper.rigid_x.size(), 7);  // drum pin + payload free mobilizer
+}
+
+// Statics: checkpoints after load increments, checkpoint_every in units of λ (helix with the
+// mixed tangent and its secant predictor; the cantilever with adaptive increments).
+TEST_F(SceneCheckpoint, StaticsResumeEqualsUninterruptedRun) {
+  const Checkpoint h = ResumeAndCompare(*this, dir_ / "helix", "helix",
+                                        {{"elements", "2"}, {"load_steps", "8"}, {"output_every", "1"}}, "0.25");
+  EXPECT_TRUE(h.has_statics);
+  EXPECT_NEAR(h.t, 0.75, 1e-12);
+  EXPECT_EQ(h.rows, h.statics.steps + 1);  // a row per converged increment and the one at λ = 0
+  EXPECT_GT(h.statics.cuts, 0);             // 2 elements: some increments are halved before λ = 0.75
+  ResumeAndCompare(*this, dir_ / "cant", "cantilever",
+                   {{"elements", "2"}, {"load_steps", "4"}, {"adaptive", "true"}, {"tip_force", "0,0,-2e6"}}, "0.3");
+}
+
 // Scenes without checkpoints refuse `resume` with status 2 and say why; so does a directory
-// without a checkpoint, a corrupt checkpoint and checkpoint_every on a static run.
+// without a checkpoint, a corrupt checkpoint and checkpoint_every on statics with modified Newton.
 TEST_F(SceneCheckpoint, UnsupportedScenesAndBadCheckpointsAreRefused) {
   std::string err;
-  ASSERT_EQ(RunCli("helix", {{"elements", "2"}, {"load_steps", "2"}}, dir_ / "helix"), 0);
-  EXPECT_EQ(Cli({"resume", (dir_ / "helix").string()}, &err), 2);
-  EXPECT_NE(err.find("scene 'helix' cannot be resumed"), std::string::npos) << err;
+  ASSERT_EQ(RunCli("slide", {{"t_end", "0.01"}}, dir_ / "slide"), 0);
+  EXPECT_EQ(Cli({"resume", (dir_ / "slide").string()}, &err), 2);
+  EXPECT_NE(err.find("scene 'slide' cannot be resumed"), std::string::npos) << err;
 
   EXPECT_EQ(Cli({"resume", (dir_ / "nothing").string()}, &err), 2);
   EXPECT_NE(err.find("no checkpoint"), std::string::npos) << err;
 
-  EXPECT_EQ(RunCli("cantilever", {{"checkpoint_every", "0.1"}}, dir_ / "static", &err), 2);
+  EXPECT_EQ(RunCli("helix", {{"elements", "2"}, {"load_steps", "2"}, {"reuse_tangent", "2"}, {"checkpoint_every", "0.5"}},
+                   dir_ / "static", &err), 2);
   EXPECT_NE(err.find("'checkpoint_every'"), std::string::npos) << err;
-  EXPECT_NE(err.find("mode=dynamic"), std::string::npos) << err;
+  EXPECT_NE(err.find("reuse_tangent = 1"), std::string::npos) << err;
+
+  // A corrupt bridge checkpoint is refused before anything is touched.
+  ASSERT_EQ(RunCli("free_spin", {{"t_end", "0.004"}, {"elements", "1"}, {"checkpoint_every", "0.002"}}, dir_ / "fs"), 0);
+  {
+    const fs::path ck = dir_ / "fs" / "checkpoint.bin";
+    std::string bytes = Slurp(ck);
+    bytes[bytes.size() / 3] ^= 0x04;
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << bytes;
+    const std::string hist = Slurp(dir_ / "fs" / "history.csv");
+    EXPECT_EQ(Cli({"resume", (dir_ / "fs").string()}, &err), 2);
+    EXPECT_NE(err.find("checksum"), std::string::npos) << err;
+    EXPECT_EQ(Slurp(dir_ / "fs" / "history.csv"), hist);
+  }
 
   ASSERT_EQ(RunCli("pendulum", {{"t_end", "0.02"}, {"checkpoint_every", "0.01"}}, dir_ / "p"), 0);
   const fs::path ck = dir_ / "p" / "checkpoint.bin";
@@ -409,6 +582,34 @@ TEST_F(SceneCheckpoint, UnsupportedScenesAndBadCheckpointsAreRefused) {
   // A fresh run removes the checkpoint of an earlier run in the same directory.
   ASSERT_EQ(RunCli("pendulum", {{"t_end", "0.002"}}, dir_ / "p"), 0);
   EXPECT_FALSE(fs::exists(ck));
+}
+
+Checkpoint ResumeAndCompare(const SceneCheckpoint& t, const fs::path& dir, const std::string& scene,
+                            const std::map<std::string, std::string>& set, const std::string& every,
+                            const std::string& event_after) {
+  const fs::path ref = dir / "ref", b = dir / "b";
+  EXPECT_EQ(t.RunCli(scene, set, ref), 0) << scene;
+  auto with = set;
+  with["checkpoint_every"] = every;
+  EXPECT_EQ(t.RunCli(scene, with, b), 0) << scene;
+  Checkpoint ck;
+  try {
+    ck = ale::scenes::ReadCheckpoint((b / "checkpoint.bin").string());
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << scene << ": " << e.what();
+    return ck;
+  }
+  if (!event_after.empty()) {
+    const json r = json::parse(std::ifstream(ref / "summary.json"));
+    std::size_t after = 0;
+    for (const auto& e : r["events"]) after += e["kind"] == event_after && e["t"].get<double>() > ck.t;
+    EXPECT_GE(after, 1u) << scene << ": no '" << event_after << "' after the checkpoint at t = " << ck.t;
+  }
+  SceneCheckpoint::Garble(b / "history.csv", 1 + ck.rows);
+  std::string err;
+  EXPECT_EQ(t.Cli({"resume", b.string()}, &err), 0) << scene << ": " << err;
+  SceneCheckpoint::ExpectSameRun(ref, b);
+  return ck;
 }
 
 }  // namespace
