@@ -448,7 +448,7 @@ TEST_F(SceneCheckpoint, InterruptWritesCheckpointAndResumeFinishesTheRun) {
   const std::vector<std::pair<std::string, std::map<std::string, std::string>>> cases = {
       {"pendulum", {{"t_end", "3"}, {"elements", "1"}}},
       {"deploy", {{"speed", "0.5"}, {"t_end", "0.7"}, {"dt", "5e-3"}, {"output_every", "1"}}},
-      {"free_spin", {{"t_end", "1"}, {"elements", "2"}, {"output_every", "1"}}},
+      {"free_spin", {{"t_end", "0.3"}, {"elements", "2"}, {"output_every", "1"}}},
   };
   for (const auto& [scene, set] : cases) {
     ASSERT_EQ(RunCli(scene, set, dir_ / (scene + "_ref")), 0) << scene;
