@@ -21,3 +21,10 @@ endforeach()
 if(TARGET bench_render)
   target_link_libraries(bench_render PRIVATE ale_scenes)
 endif()
+
+# The locking study (docs/locking.md): element stiffness eigenvalues and the static cantilever
+# against beam theory, with and without ElementOptions::locking.
+add_executable(locking_study locking_study.cpp)
+target_link_libraries(locking_study PRIVATE ale_plugin)
+ale_enable_ndebug(locking_study)
+ale_warnings(locking_study)

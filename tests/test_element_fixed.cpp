@@ -629,11 +629,13 @@ TEST(ElementKernels, DoNotAllocateOnTheHeap) {
                       {ale::ElasticPath::kQuadrature, 7},
                       {ale::ElasticPath::kInvariant, 4}};
   for (const Cfg& cfg : cfgs) {
+   for (ale::Locking locking : {ale::Locking::kNone, ale::Locking::kDecoupled}) {
     for (double beta : {0.0, 0.01}) {
       ale::ElementOptions o;
       o.quadrature = cfg.quadrature;
       o.elastic_path = cfg.path;
       o.stiffness_damping = beta;
+      o.locking = locking;
       const ale::SolidElement el(kA, kB, kSteel, o);
       const auto t = el.MakeFixedLength(kC);
       const Mat3x32 e = RandomState(0.05, 7);
@@ -655,7 +657,8 @@ TEST(ElementKernels, DoNotAllocateOnTheHeap) {
       const long new_tan = g_new_calls.load() - new_force, malloc_tan = g_malloc_calls.load() - malloc_force;
       const std::string ctx = std::string(cfg.path == ale::ElasticPath::kInvariant ? "invariant" : "quadrature ") +
                               (cfg.path == ale::ElasticPath::kInvariant ? "" : std::to_string(cfg.quadrature)) +
-                              ", beta " + std::to_string(beta);
+                              ", beta " + std::to_string(beta) +
+                              (locking == ale::Locking::kDecoupled ? ", locking decoupled" : "");
       std::cout << "[alloc] " << ctx << ": force new/malloc " << new_force << "/" << malloc_force
                 << ", tangent new/malloc " << new_tan << "/" << malloc_tan << "\n";
       EXPECT_EQ(new_force, 0) << "operator new calls in CalcElasticForce, " << ctx;
@@ -663,6 +666,7 @@ TEST(ElementKernels, DoNotAllocateOnTheHeap) {
       EXPECT_EQ(new_tan, 0) << "operator new calls in CalcElasticForceAndTangent, " << ctx;
       EXPECT_EQ(malloc_tan, 0) << "malloc calls in CalcElasticForceAndTangent, " << ctx;
     }
+   }
   }
 }
 
@@ -684,19 +688,22 @@ TEST(ElementKernels, Avx512TileShapesMatchNativeShapes) {
   const Mat3x32 v = 0.1 * RandomState(0.05, 12);
   const Mat3x32 de = 0.01 * RandomState(0.05, 13);
   for (const Cfg& cfg : cfgs) {
+   for (ale::Locking locking : {ale::Locking::kNone, ale::Locking::kDecoupled}) {
     for (double beta : {0.0, 0.01}) {
       for (const Mat3x32* dep : {static_cast<const Mat3x32*>(nullptr), static_cast<const Mat3x32*>(&de)}) {
         ale::ElementOptions o;
         o.quadrature = cfg.quadrature;
         o.elastic_path = cfg.path;
         o.stiffness_damping = beta;
+        o.locking = locking;
         const ale::SolidElement el(kA, kB, kSteel, o);
         const auto t = el.MakeFixedLength(kC);
         const Mat3x32* vp = beta > 0 ? &v : nullptr;
         const std::string path = cfg.path == ale::ElasticPath::kInvariant
                                      ? std::string("invariant")
                                      : "quadrature " + std::to_string(cfg.quadrature);
-        const std::string ctx = path + ", beta " + std::to_string(beta) + (dep ? ", mixed stress" : "");
+        const std::string ctx = path + ", beta " + std::to_string(beta) + (dep ? ", mixed stress" : "") +
+                                (locking == ale::Locking::kDecoupled ? ", locking decoupled" : "");
         Vec96 f1, f2, f3, f4;
         KernelAccess::ElasticForce(el, *t, e, vp, &f1, KernelShape::kNative);
         KernelAccess::ElasticForce(el, *t, e, vp, &f2, KernelShape::kAvx512);
@@ -717,6 +724,7 @@ TEST(ElementKernels, Avx512TileShapesMatchNativeShapes) {
         EXPECT_EQ(RelDiff(*K5, *K1), 0.0) << ctx;
       }
     }
+   }
   }
 }
 

@@ -17,6 +17,8 @@ void ElementOptions::Validate() const {
   ThrowIfNotFinite("ale::ElementOptions", "stiffness_damping", stiffness_damping);
   ThrowIfNot(stiffness_damping >= 0.0, "ale::ElementOptions", "stiffness_damping", stiffness_damping,
              "must be >= 0 (a Kelvin–Voigt damping time in seconds)");
+  ThrowIfNot(locking == Locking::kNone || locking == Locking::kDecoupled, "ale::ElementOptions", "locking",
+             static_cast<int>(locking), "is not an ale::Locking value (kNone = 0, kDecoupled = 1)");
 }
 
 SolidElement::SolidElement(double a, double b, const Material& material, const ElementOptions& options)
@@ -94,7 +96,8 @@ std::shared_ptr<const FixedLengthTables> SolidElement::MakeFixedLength(double c)
         t->m0_ += w * S;
       }
   if (options_.elastic_path == ElasticPath::kInvariant) {
-    t->invariant_ = std::make_shared<InvariantElastic>(a_, b_, c, material_);
+    t->invariant_ = std::make_shared<InvariantElastic>(a_, b_, c, material_, InvariantElastic::kExactQuadrature,
+                                                       options_.locking);
   }
   return t;
 }

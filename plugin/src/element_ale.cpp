@@ -51,9 +51,11 @@ using M3 = std::array<std::array<T, 3>, 3>;
 
 // F^e rows (96 nodal + 2 material) of seed Eq. 9 for scalar type T of c; in double also the
 // strain energy and the h-rows' derivatives with respect to the nodal vectors.
-template <class T>
-void AleElasticRows(double a, double b, const Material& m, int n, const Mat3x32& e_abs, const T& c,
-                    std::array<T, 98>* f, double* energy, Eigen::Matrix<double, 2, 96>* dfh_de) {
+// D: the law is Locking::kDecoupled's (material.hpp), a template parameter so that the plain
+// element's instantiation is its code before the remedy, operation for operation.
+template <class T, bool D>
+void AleElasticRows(double a, double b, const Material& m, const ElasticLaw& law, int n, const Mat3x32& e_abs,
+                    const T& c, std::array<T, 98>* f, double* energy, Eigen::Matrix<double, 2, 96>* dfh_de) {
   const double lambda = m.Lambda(), mu = m.Mu();
   const ParentRule& rule = GetParentRule(n);
   // Positions relative to the first node: same F, less cancellation (see element_elastic.cpp).
@@ -82,8 +84,17 @@ void AleElasticRows(double a, double b, const Material& m, int n, const Mat3x32&
         E[k][l] = 0.5 * (v - T(k == l ? 1.0 : 0.0));
       }
     const T trE = E[0][0] + E[1][1] + E[2][2];
-    for (int k = 0; k < 3; ++k)
-      for (int l = 0; l < 3; ++l) S[k][l] = 2.0 * mu * E[k][l] + T(k == l ? 1.0 : 0.0) * lambda * trE;
+    if constexpr (D) {  // Locking::kDecoupled (material.hpp)
+      const T trt = E[0][0] + E[1][1];
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) S[k][l] = 2.0 * mu * E[k][l];
+      S[0][0] += law.lambda_t * trt;
+      S[1][1] += law.lambda_t * trt;
+      S[2][2] += law.kappa_h * E[2][2];
+    } else {
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) S[k][l] = 2.0 * mu * E[k][l] + T(k == l ? 1.0 : 0.0) * lambda * trE;
+    }
     for (int i = 0; i < 3; ++i)
       for (int l = 0; l < 3; ++l) {
         T v = T(0.0);
@@ -108,7 +119,12 @@ void AleElasticRows(double a, double b, const Material& m, int n, const Mat3x32&
         double EE = 0.0;
         for (int k = 0; k < 3; ++k)
           for (int l = 0; l < 3; ++l) EE += E[k][l] * E[k][l];
-        *energy += w * (0.5 * lambda * trE * trE + mu * EE);
+        if constexpr (D) {
+          const double trt = E[0][0] + E[1][1];
+          *energy += w * (0.5 * law.lambda_t * trt * trt + 0.5 * law.kappa_h * E[2][2] * E[2][2] + mu * EE);
+        } else {
+          *energy += w * (0.5 * lambda * trE * trE + mu * EE);
+        }
       }
       if (dfh_de) {
         // ∂F_hj/∂e_A = w [F Σ_j D_A + F,hj S D_A + F S D_A,hj], Σ_j = C : sym(Fᵀ F,hj).
@@ -117,7 +133,16 @@ void AleElasticRows(double a, double b, const Material& m, int n, const Mat3x32&
           const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> dFm(&dF[j][0][0]);
           const Mat3 FtdF = Fm.transpose() * dFm;
           const Mat3 sym = 0.5 * (FtdF + FtdF.transpose());
-          const Mat3 Sig = lambda * sym.trace() * Mat3::Identity() + 2.0 * mu * sym;
+          Mat3 Sig;
+          if constexpr (D) {
+            Sig = 2.0 * mu * sym;
+            const double trt = sym(0, 0) + sym(1, 1);
+            Sig(0, 0) += law.lambda_t * trt;
+            Sig(1, 1) += law.lambda_t * trt;
+            Sig(2, 2) += law.kappa_h * sym(2, 2);
+          } else {
+            Sig = lambda * sym.trace() * Mat3::Identity() + 2.0 * mu * sym;
+          }
           const Mat3 X = w * (Fm * Sig + dFm * Sm);
           const Mat3 Y = w * (Fm * Sm);
           for (int A = 0; A < 32; ++A) {
@@ -146,7 +171,11 @@ void SolidElement::CalcAleElasticForce(const Vec98& q, Vec98* f, Mat98* K) const
   const int n = AleQuadrature();
   std::array<double, 98> fv;
   Eigen::Matrix<double, 2, 96> dfh_de;
-  AleElasticRows<double>(a_, b_, material_, n, e, c, &fv, nullptr, K ? &dfh_de : nullptr);
+  const ElasticLaw law = ElasticLaw::Of(material_, options_.locking);
+  if (law.decoupled)
+    AleElasticRows<double, true>(a_, b_, material_, law, n, e, c, &fv, nullptr, K ? &dfh_de : nullptr);
+  else
+    AleElasticRows<double, false>(a_, b_, material_, law, n, e, c, &fv, nullptr, K ? &dfh_de : nullptr);
   *f = Eigen::Map<const Vec98>(fv.data());
   if (!K) return;
   // Nodal block: the fixed-length tangent at the current c (tables rebuilt into thread-local storage).
@@ -165,7 +194,10 @@ void SolidElement::CalcAleElasticForce(const Vec98& q, Vec98* f, Mat98* K) const
   K->bottomLeftCorner<2, 96>() = dfh_de;
   // h columns: d/dc of all rows.
   std::array<Dual, 98> fd;
-  AleElasticRows<Dual>(a_, b_, material_, n, e, Dual(c, 1.0), &fd, nullptr, nullptr);
+  if (law.decoupled)
+    AleElasticRows<Dual, true>(a_, b_, material_, law, n, e, Dual(c, 1.0), &fd, nullptr, nullptr);
+  else
+    AleElasticRows<Dual, false>(a_, b_, material_, law, n, e, Dual(c, 1.0), &fd, nullptr, nullptr);
   for (int r = 0; r < 98; ++r) {
     (*K)(r, kH1) = -fd[r].d;
     (*K)(r, kH2) = fd[r].d;
@@ -183,8 +215,13 @@ double SolidElement::CalcAleStrainEnergy(const Vec98& q) const {
   ValidateState(q, "ale::SolidElement::CalcAleStrainEnergy");
   std::array<double, 98> fv;
   double U = 0.0;
-  AleElasticRows<double>(a_, b_, material_, AleQuadrature(), NodalVectors(q), q[kH2] - q[kH1], &fv, &U,
-                         nullptr);
+  const ElasticLaw law = ElasticLaw::Of(material_, options_.locking);
+  if (law.decoupled)
+    AleElasticRows<double, true>(a_, b_, material_, law, AleQuadrature(), NodalVectors(q), q[kH2] - q[kH1], &fv, &U,
+                                 nullptr);
+  else
+    AleElasticRows<double, false>(a_, b_, material_, law, AleQuadrature(), NodalVectors(q), q[kH2] - q[kH1], &fv, &U,
+                                  nullptr);
   return U;
 }
 

@@ -15,6 +15,8 @@
 // each by a register-tiled kernel (no heap allocation, unlike Eigen's blocked GEMM at these sizes)
 // whose tile shape follows from the ISA's lane and register counts.
 // Kelvin–Voigt damping adds β[λ G_a Ġ_bᵀ + μ G_b Ġ_aᵀ] + μβ (D_a·D_b) F Ḟᵀ (Ė depends on e through F).
+// Locking::kDecoupled (material.hpp) replaces λ G_a G_bᵀ by λ_t G^t_a G^tᵀ_b + κ_h G^h_a G^hᵀ_b with
+// G^t = F P_t D_g, G^h = F e_h e_hᵀ D_g: the same rank update on 2n point columns (√λ_t X^t, √κ_h X^h).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -49,6 +51,7 @@ constexpr int kPointBlock = 8;  // point block of Dv (FixedLengthTables::Dv_)
 // Fv, Fdv, Sv, Cw, Cwd hold one column per entry, one row per (padded) point.
 struct Workspace {
   Eigen::MatrixXd Fv, Fdv, Sv, Cw, Cwd, X, Xd, Y, T, Td, TdT, QC, QCd, QU, QUd, Kg;
+  Eigen::MatrixXd Xv, Xvd, Tv, Tvd;  // Locking::kDecoupled: the split λ term
   int np = -1;
   void Reserve(int n) {
     if (n == np) return;
@@ -70,6 +73,10 @@ struct Workspace {
     QU.resize(32, 6 * 32);
     QUd.resize(32, 9 * 32);
     Kg.resize(32, 32);
+    Xv.resize(96, 2 * n);
+    Xvd.resize(96, 2 * n);
+    Tv.resize(96, 96);
+    Tvd.resize(96, 96);
   }
 };
 Workspace& GetWorkspace(int np) {
@@ -208,9 +215,21 @@ struct PointFields {
 
 // Stresses and force with the Gauss points vectorised L at a time (the tables' Dv layout; padded
 // points have zero D and weight). f = Σ_g w F S D_gᵀ; with `out`, the per-point fields.
-template <int L, int R>
+// D = law.decoupled (Locking::kDecoupled), a template parameter so that the plain element's
+// instantiation is the plain element's code, operation for operation (same bits as before).
+template <int L, int R, bool D>
 void StressesAndForce(const TablesView& t, const Mat3x32& e_abs, const Mat3x32* e_dot, const Mat3x32* de,
-                      double lambda, double mu, double beta, const PointFields* out, Vec96* f) {
+                      const ElasticLaw& law, double beta, const PointFields* out, Vec96* f) {
+  const double lambda = law.lambda, mu = law.mu;
+  // decoupled: S += λ_t (X_xx + X_yy) P_t + κ_h X_hh e_h⊗e_h (lower triangle), scaled by `s`
+  using Vt = simd::Vec<L>;
+  [[maybe_unused]] const auto add_decoupled = [&law](Vt (&S)[3][3], const Vt& x00, const Vt& x11, const Vt& x22,
+                                                     double s) {
+    const Vt tt = (s * law.lambda_t) * (x00 + x11);
+    S[0][0] += tt;
+    S[1][1] += tt;
+    S[2][2] += (s * law.kappa_h) * x22;
+  };
   static_assert(kPointBlock % L == 0, "point blocks of Dv must hold whole vectors");
   using V = simd::Vec<L>;
   const Mat3x32 e = CenteredNodalVectors(e_abs);
@@ -236,20 +255,33 @@ void StressesAndForce(const TablesView& t, const Mat3x32& e_abs, const Mat3x32* 
     for (int k = 0; k < 3; ++k)
       for (int l = 0; l <= k; ++l) S[k][l] = 0.5 * (F[0][k] * F[0][l] + F[1][k] * F[1][l] + F[2][k] * F[2][l]);
     for (int k = 0; k < 3; ++k) S[k][k] -= Splat<L>(0.5);
-    const V tr = S[0][0] + S[1][1] + S[2][2];
-    for (int k = 0; k < 3; ++k)
-      for (int l = 0; l <= k; ++l) S[k][l] = two_mu * S[k][l];
-    for (int k = 0; k < 3; ++k) S[k][k] += lambda * tr;
+    if constexpr (!D) {
+      const V tr = S[0][0] + S[1][1] + S[2][2];
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l <= k; ++l) S[k][l] = two_mu * S[k][l];
+      for (int k = 0; k < 3; ++k) S[k][k] += lambda * tr;
+    } else {
+      const V E00 = S[0][0], E11 = S[1][1], E22 = S[2][2];
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l <= k; ++l) S[k][l] = two_mu * S[k][l];
+      add_decoupled(S, E00, E11, E22, 1.0);
+    }
     if (e_dot) {
       V Ed[3][3];
       for (int k = 0; k < 3; ++k)
         for (int l = 0; l <= k; ++l)
           Ed[k][l] = 0.5 * (F[0][k] * Fd[0][l] + F[1][k] * Fd[1][l] + F[2][k] * Fd[2][l] + Fd[0][k] * F[0][l] +
                             Fd[1][k] * F[1][l] + Fd[2][k] * F[2][l]);
-      const V trd = Ed[0][0] + Ed[1][1] + Ed[2][2];
-      for (int k = 0; k < 3; ++k)
-        for (int l = 0; l <= k; ++l) S[k][l] += (beta * two_mu) * Ed[k][l];
-      for (int k = 0; k < 3; ++k) S[k][k] += (beta * lambda) * trd;
+      if constexpr (!D) {
+        const V trd = Ed[0][0] + Ed[1][1] + Ed[2][2];
+        for (int k = 0; k < 3; ++k)
+          for (int l = 0; l <= k; ++l) S[k][l] += (beta * two_mu) * Ed[k][l];
+        for (int k = 0; k < 3; ++k) S[k][k] += (beta * lambda) * trd;
+      } else {
+        for (int k = 0; k < 3; ++k)
+          for (int l = 0; l <= k; ++l) S[k][l] += (beta * two_mu) * Ed[k][l];
+        add_decoupled(S, Ed[0][0], Ed[1][1], Ed[2][2], beta);
+      }
     }
     for (int k = 0; k < 3; ++k)
       for (int l = k + 1; l < 3; ++l) S[k][l] = S[l][k];
@@ -275,9 +307,18 @@ void StressesAndForce(const TablesView& t, const Mat3x32& e_abs, const Mat3x32* 
       for (int k = 0; k < 3; ++k)
         for (int l = 0; l < 3; ++l)
           dE[k][l] = -0.5 * (dF[0][0][k] * dF[0][0][l] + dF[0][1][k] * dF[0][1][l] + dF[0][2][k] * dF[0][2][l]);
-      const V trd = lambda * (dE[0][0] + dE[1][1] + dE[2][2]);
-      for (int k = 0; k < 3; ++k)
-        for (int l = 0; l < 3; ++l) wS[k][l] += w * (k == l ? trd + two_mu * dE[k][l] : two_mu * dE[k][l]);
+      if constexpr (!D) {
+        const V trd = lambda * (dE[0][0] + dE[1][1] + dE[2][2]);
+        for (int k = 0; k < 3; ++k)
+          for (int l = 0; l < 3; ++l) wS[k][l] += w * (k == l ? trd + two_mu * dE[k][l] : two_mu * dE[k][l]);
+      } else {
+        V dS[3][3];
+        for (int k = 0; k < 3; ++k)
+          for (int l = 0; l < 3; ++l) dS[k][l] = two_mu * dE[k][l];
+        add_decoupled(dS, dE[0][0], dE[1][1], dE[2][2], 1.0);
+        for (int k = 0; k < 3; ++k)
+          for (int l = 0; l < 3; ++l) wS[k][l] += w * dS[k][l];
+      }
     }
     const V wmu = mu * w;
     for (int i = 0; i < 3; ++i)
@@ -320,6 +361,27 @@ inline void PointProduct(const double* Dg, const double* field, int ld, int g, d
   }
 }
 
+// PointProduct split by the column k of the field: out_t(a + 32r) = st Σ_{k<2} Dg(a + 32k) c(r, k),
+// out_h(a + 32r) = sh Dg(a + 64) c(r, 2) (Locking::kDecoupled: section and axial parts of F D_gᵀ).
+template <int L>
+inline void SplitPointProduct(const double* Dg, const double* field, int ld, int g, double st, double sh,
+                              double* out_t, double* out_h) {
+  using V = simd::Vec<L>;
+  V ct[6], ch[3];
+  for (int r = 0; r < 3; ++r) {
+    ct[2 * r] = Splat<L>(st * field[static_cast<std::ptrdiff_t>(3 * r) * ld + g]);
+    ct[2 * r + 1] = Splat<L>(st * field[static_cast<std::ptrdiff_t>(3 * r + 1) * ld + g]);
+    ch[r] = Splat<L>(sh * field[static_cast<std::ptrdiff_t>(3 * r + 2) * ld + g]);
+  }
+  for (int a = 0; a < 32; a += L) {
+    const V d0 = LoadU<L>(Dg + a), d1 = LoadU<L>(Dg + 32 + a), d2 = LoadU<L>(Dg + 64 + a);
+    for (int r = 0; r < 3; ++r) {
+      StoreU<L>(out_t + 32 * r + a, d0 * ct[2 * r] + d1 * ct[2 * r + 1]);
+      StoreU<L>(out_h + 32 * r + a, d2 * ch[r]);
+    }
+  }
+}
+
 // (Dv, wv: FixedLengthTables' private Dv_, wv_, passed in by detail::KernelAccess.)
 TablesView View(const FixedLengthTables& t, const Eigen::VectorXd& Dv, const Eigen::VectorXd& wv) {
   const int np = t.num_points();
@@ -327,14 +389,15 @@ TablesView View(const FixedLengthTables& t, const Eigen::VectorXd& Dv, const Eig
                     t.pair_products().data()};
 }
 
-template <int L, int R>
+template <int L, int R, bool D>
 void QuadratureForceAndTangent(const TablesView& t, const double* weights, const Mat3x32& e, const Mat3x32* e_dot,
-                               const Mat3x32* de, double lambda, double mu, double beta, Vec96* f, Mat96* K,
+                               const Mat3x32* de, const ElasticLaw& law, double beta, Vec96* f, Mat96* K,
                                Mat96* R_out) {
   const int np = t.np;
+  const double lambda = law.lambda, mu = law.mu;
   Workspace& ws = GetWorkspace(np);
   const PointFields pf{ws.Fv.data(), ws.Fdv.data(), ws.Sv.data(), ws.Cw.data(), ws.Cwd.data(), t.npad};
-  StressesAndForce<L, R>(t, e, e_dot, de, lambda, mu, beta, &pf, f);
+  StressesAndForce<L, R, D>(t, e, e_dot, de, law, beta, &pf, f);
 
   // Coordinates in component order: row 32 i + A of X is G(i, A) = √w (F D_A)_i at the point of
   // its column, so T(32i+a, 32j+b) = Σ_g w G(i,a) G(j,b) and K(3a+i, 3b+j) reads every term with
@@ -345,15 +408,24 @@ void QuadratureForceAndTangent(const TablesView& t, const double* weights, const
     PointProduct<L>(Dg, pf.F, pf.ld, g, sw, ws.X.col(g).data());
     PointProduct<L>(Dg, pf.S, pf.ld, g, 1.0, ws.Y.col(3 * g).data());
     if (e_dot) PointProduct<L>(Dg, pf.Fd, pf.ld, g, sw, ws.Xd.col(g).data());
+    if constexpr (D) {  // columns g: √(w λ_t) F P_t D_gᵀ, np + g: √(w κ_h) F e_h e_hᵀ D_gᵀ
+      const double st = sw * std::sqrt(law.lambda_t), sh = sw * std::sqrt(law.kappa_h);
+      SplitPointProduct<L>(Dg, pf.F, pf.ld, g, st, sh, ws.Xv.col(g).data(), ws.Xv.col(np + g).data());
+      if (e_dot)
+        SplitPointProduct<L>(Dg, pf.Fd, pf.ld, g, st, sh, ws.Xvd.col(g).data(), ws.Xvd.col(np + g).data());
+    }
   }
   ProductABt<L, R>(ws.Y.data(), 32, t.D, 32, 3 * np, ws.Kg.data(), 32, true);
   ProductABt<L, R>(ws.X.data(), 96, ws.X.data(), 96, np, ws.T.data(), 96, true);
+  // decoupled: the λ term λ T becomes Tv = Σ_g w [λ_t vec(G^t) vec(G^t)ᵀ + κ_h vec(G^h) vec(G^h)ᵀ]
+  if constexpr (D) ProductABt<L, R>(ws.Xv.data(), 96, ws.Xv.data(), 96, 2 * np, ws.Tv.data(), 96, true);
   PairProducts<L, R, 6>(t, ws.Cw, &ws.QC, &ws.QU);
   if (e_dot) {
     // Σ w vec(G)vec(Ġ)ᵀ and its transpose
     ProductABt<L, R>(ws.X.data(), 96, ws.Xd.data(), 96, np, ws.Td.data(), 96, false);
     simd::TransposeMatrix<L>(ws.Td.data(), ws.TdT.data(), 96);
     PairProducts<L, R, 9>(t, ws.Cwd, &ws.QCd, &ws.QUd);
+    if constexpr (D) ProductABt<L, R>(ws.Xv.data(), 96, ws.Xvd.data(), 96, 2 * np, ws.Tvd.data(), 96, false);
   }
   // K(3a+i, 3b+j) = Km + δ_ij Kg(a,b) [+ viscous part], R = β Km, with the material part
   //   Km = λ T(32i+a, 32j+b) + μ T(32j+a, 32i+b) + μ Σ_g Q_g(ab) C_g(ij)
@@ -369,13 +441,24 @@ void QuadratureForceAndTangent(const TablesView& t, const double* weights, const
         for (int i = 0; i < 3; ++i) {
           const V t1 = LoadU<L>(T + 96 * (32 * j + b) + 32 * i + a);  // T(32i+a, 32j+b)
           const V t2 = LoadU<L>(T + 96 * (32 * i + b) + 32 * j + a);  // T(32j+a, 32i+b)
-          const V km = lambda * t1 + mu * t2 + LoadU<L>(ws.QU.data() + 1024 * kSymIndex[i][j] + 32 * b + a);
+          V km;
+          if constexpr (!D) {
+            km = lambda * t1 + mu * t2 + LoadU<L>(ws.QU.data() + 1024 * kSymIndex[i][j] + 32 * b + a);
+          } else {
+            km = LoadU<L>(ws.Tv.data() + 96 * (32 * j + b) + 32 * i + a) + mu * t2 +
+                 LoadU<L>(ws.QU.data() + 1024 * kSymIndex[i][j] + 32 * b + a);
+          }
           kv[i] = i == j ? km + LoadU<L>(ws.Kg.data() + 32 * b + a) : km;
           if (!e_dot) continue;
           if (want_R) rv[i] = beta * km;
           const V u1 = LoadU<L>(ws.Td.data() + 96 * (32 * j + b) + 32 * i + a);   // Td(32i+a, 32j+b)
           const V u2 = LoadU<L>(ws.TdT.data() + 96 * (32 * i + b) + 32 * j + a);  // Td(32i+b, 32j+a)
-          kv[i] += beta * (lambda * u1 + mu * u2) + LoadU<L>(ws.QUd.data() + 1024 * (3 * i + j) + 32 * b + a);
+          if constexpr (!D) {
+            kv[i] += beta * (lambda * u1 + mu * u2) + LoadU<L>(ws.QUd.data() + 1024 * (3 * i + j) + 32 * b + a);
+          } else {
+            kv[i] += beta * (LoadU<L>(ws.Tvd.data() + 96 * (32 * j + b) + 32 * i + a) + mu * u2) +
+                     LoadU<L>(ws.QUd.data() + 1024 * (3 * i + j) + 32 * b + a);
+          }
         }
         simd::Interleave3<L>(kv, K->data() + 96 * (3 * b + j) + 3 * a);
         if (want_R) simd::Interleave3<L>(rv, R_out->data() + 96 * (3 * b + j) + 3 * a);
@@ -395,13 +478,18 @@ void KernelAccess::ElasticForce(const SolidElement& el, const FixedLengthTables&
     InvariantForce(*t.invariant(), e, e_dot, beta, f, shape);
     return;
   }
-  const double lambda = el.material().Lambda(), mu = el.material().Mu();
+  const ElasticLaw law = ElasticLaw::Of(el.material(), el.options().locking);
   const TablesView v = View(t, t.Dv_, t.wv_);
   constexpr int L512 = simd::kAvx512Lanes, R512 = simd::kAvx512Registers;
-  if (shape == KernelShape::kAvx512)
-    StressesAndForce<L512, R512>(v, e, e_dot, nullptr, lambda, mu, beta, nullptr, f);
-  else
-    StressesAndForce<simd::kLanes, simd::kRegisters>(v, e, e_dot, nullptr, lambda, mu, beta, nullptr, f);
+  constexpr int LN = simd::kLanes, RN = simd::kRegisters;
+  const bool avx512 = shape == KernelShape::kAvx512;
+  if (law.decoupled) {
+    if (avx512) StressesAndForce<L512, R512, true>(v, e, e_dot, nullptr, law, beta, nullptr, f);
+    else StressesAndForce<LN, RN, true>(v, e, e_dot, nullptr, law, beta, nullptr, f);
+  } else {
+    if (avx512) StressesAndForce<L512, R512, false>(v, e, e_dot, nullptr, law, beta, nullptr, f);
+    else StressesAndForce<LN, RN, false>(v, e, e_dot, nullptr, law, beta, nullptr, f);
+  }
 }
 
 void KernelAccess::ElasticForceAndTangent(const SolidElement& el, const FixedLengthTables& t, const Mat3x32& e,
@@ -413,14 +501,19 @@ void KernelAccess::ElasticForceAndTangent(const SolidElement& el, const FixedLen
     InvariantForceAndTangent(*t.invariant(), e, e_dot, beta, f, K, R, de, shape);
     return;
   }
-  const double lambda = el.material().Lambda(), mu = el.material().Mu();
+  const ElasticLaw law = ElasticLaw::Of(el.material(), el.options().locking);
   const TablesView v = View(t, t.Dv_, t.wv_);
   const double* w = t.weights().data();
   constexpr int L512 = simd::kAvx512Lanes, R512 = simd::kAvx512Registers;
-  if (shape == KernelShape::kAvx512)
-    QuadratureForceAndTangent<L512, R512>(v, w, e, e_dot, de, lambda, mu, beta, f, K, R);
-  else
-    QuadratureForceAndTangent<simd::kLanes, simd::kRegisters>(v, w, e, e_dot, de, lambda, mu, beta, f, K, R);
+  constexpr int LN = simd::kLanes, RN = simd::kRegisters;
+  const bool avx512 = shape == KernelShape::kAvx512;
+  if (law.decoupled) {
+    if (avx512) QuadratureForceAndTangent<L512, R512, true>(v, w, e, e_dot, de, law, beta, f, K, R);
+    else QuadratureForceAndTangent<LN, RN, true>(v, w, e, e_dot, de, law, beta, f, K, R);
+  } else {
+    if (avx512) QuadratureForceAndTangent<L512, R512, false>(v, w, e, e_dot, de, law, beta, f, K, R);
+    else QuadratureForceAndTangent<LN, RN, false>(v, w, e, e_dot, de, law, beta, f, K, R);
+  }
 }
 
 }  // namespace detail
@@ -437,13 +530,19 @@ void SolidElement::CalcElasticForceAndTangent(const FixedLengthTables& t, const 
 
 double SolidElement::CalcStrainEnergy(const FixedLengthTables& t, const Mat3x32& e) const {
   if (t.invariant()) return t.invariant()->CalcEnergy(e);
-  const double lambda = material_.Lambda(), mu = material_.Mu();
+  const ElasticLaw law = ElasticLaw::Of(material_, options_.locking);
+  const double lambda = law.lambda, mu = law.mu;
   const Mat3x32 ec = CenteredNodalVectors(e);
   double U = 0.0;
   for (int g = 0; g < t.num_points(); ++g) {
     const Mat3 F = ec * t.D().middleCols<3>(3 * g);
     const Mat3 E = 0.5 * (F.transpose() * F - Mat3::Identity());
-    U += t.weights()[g] * (0.5 * lambda * E.trace() * E.trace() + mu * E.squaredNorm());
+    if (law.decoupled) {
+      const double tt = E(0, 0) + E(1, 1);
+      U += t.weights()[g] * (0.5 * law.lambda_t * tt * tt + 0.5 * law.kappa_h * E(2, 2) * E(2, 2) + mu * E.squaredNorm());
+    } else {
+      U += t.weights()[g] * (0.5 * lambda * E.trace() * E.trace() + mu * E.squaredNorm());
+    }
   }
   return U;
 }

@@ -485,8 +485,8 @@ InvariantElastic::~InvariantElastic() = default;
 InvariantElastic::InvariantElastic(InvariantElastic&&) noexcept = default;
 InvariantElastic& InvariantElastic::operator=(InvariantElastic&&) noexcept = default;
 
-InvariantElastic::InvariantElastic(double a, double b, double c, const Material& m, int points)
-    : a_(a), b_(b), c_(c), points_(points) {
+InvariantElastic::InvariantElastic(double a, double b, double c, const Material& m, int points, Locking locking)
+    : a_(a), b_(b), c_(c), points_(points), locking_(locking) {
   const char* where = "ale::InvariantElastic";
   ThrowIfNotPositive(where, "a", a);
   ThrowIfNotPositive(where, "b", b);
@@ -496,6 +496,7 @@ InvariantElastic::InvariantElastic(double a, double b, double c, const Material&
              "must be between 1 and 10 Gauss points per direction (7 integrates exactly)");
   lambda_ = m.Lambda();
   mu_ = m.Mu();
+  const ElasticLaw law = ElasticLaw::Of(m, locking);
   const Tables& t = T();
 
   impl_ = std::make_unique<Impl>();
@@ -512,7 +513,9 @@ InvariantElastic::InvariantElastic(double a, double b, double c, const Material&
   const double sigma[4] = {1.0, a, b, c};
   const double scale[3] = {2.0 / a, 2.0 / b, 2.0 / c};
   const int layer = n * n;
-  Eigen::MatrixXd Pm(kNP, layer), Sm(kNP, 6 * layer);
+  // Locking::kDecoupled (material.hpp): the λ term over the section's normal strains only (λ_t, P̂ without
+  // its h part) and κ_h/4 Ĥ Ĥᵀ, Ĥ_(ab) = D̂_ah D̂_bh, for ½κ_h E_hh².
+  Eigen::MatrixXd Pm(kNP, layer), Sm(kNP, 6 * layer), Hm(law.decoupled ? kNP : 0, layer);
   std::array<Eigen::MatrixXd, kBlocks> Kb;
   for (int cb = 0; cb < kBlocks; ++cb) Kb[cb] = Eigen::MatrixXd::Zero(kBlockSize[cb], kBlockSize[cb]);
   const int kl[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
@@ -540,7 +543,12 @@ InvariantElastic::InvariantElastic(double a, double b, double c, const Material&
         for (int g = 0; g < kNP; ++g) {
           const double* da = Dh[t.pa[g]];
           const double* db = Dh[t.pb[g]];
-          Pm(g, col) = sw * (da[0] * db[0] + da[1] * db[1] + da[2] * db[2]);
+          if (law.decoupled) {
+            Pm(g, col) = sw * (da[0] * db[0] + da[1] * db[1]);
+            Hm(g, col) = sw * (da[2] * db[2]);
+          } else {
+            Pm(g, col) = sw * (da[0] * db[0] + da[1] * db[1] + da[2] * db[2]);
+          }
           for (int s = 0; s < 6; ++s) {
             const int k = kl[s][0], l = kl[s][1];
             Sm(g, 6 * col + s) = sw * klw[s] * (da[k] * db[l] + da[l] * db[k]);
@@ -549,7 +557,9 @@ InvariantElastic::InvariantElastic(double a, double b, double c, const Material&
       }
     for (int cb = 0; cb < kBlocks; ++cb) {
       const int r0 = kBlockOffset[cb], nr = kBlockSize[cb];
-      Kb[cb].selfadjointView<Eigen::Lower>().rankUpdate(Pm.middleRows(r0, nr), 0.25 * lambda_);
+      Kb[cb].selfadjointView<Eigen::Lower>().rankUpdate(Pm.middleRows(r0, nr),
+                                                       0.25 * (law.decoupled ? law.lambda_t : lambda_));
+      if (law.decoupled) Kb[cb].selfadjointView<Eigen::Lower>().rankUpdate(Hm.middleRows(r0, nr), 0.25 * law.kappa_h);
       Kb[cb].selfadjointView<Eigen::Lower>().rankUpdate(Sm.middleRows(r0, nr), 0.125 * mu_);
     }
   }

@@ -44,9 +44,24 @@ void SamplingOptions::Validate() const {
 }
 
 std::array<double, kNumSampleFields> CalcSampleFields(const Mat3& G, const Vec3& u, double lambda, double mu) {
+  ElasticLaw law;
+  law.lambda = lambda;
+  law.mu = mu;
+  return CalcSampleFields(G, u, law);
+}
+
+std::array<double, kNumSampleFields> CalcSampleFields(const Mat3& G, const Vec3& u, const ElasticLaw& law) {
   // G = ∂r/∂(x,y,h); the reference placement is a rotation, so FᵀF = GᵀG in the material frame.
   const Mat3 E = 0.5 * (G.transpose() * G - Mat3::Identity());
-  const Mat3 S = lambda * E.trace() * Mat3::Identity() + 2.0 * mu * E;
+  Mat3 S = 2.0 * law.mu * E;
+  if (law.decoupled) {  // Locking::kDecoupled (material.hpp)
+    const double trt = E(0, 0) + E(1, 1);
+    S(0, 0) += law.lambda_t * trt;
+    S(1, 1) += law.lambda_t * trt;
+    S(2, 2) += law.kappa_h * E(2, 2);
+  } else {
+    S = law.lambda * E.trace() * Mat3::Identity() + 2.0 * law.mu * E;
+  }
   const Mat3 sigma = G * S * G.transpose() / G.determinant();
   const double d01 = sigma(0, 0) - sigma(1, 1), d12 = sigma(1, 1) - sigma(2, 2), d20 = sigma(2, 2) - sigma(0, 0);
   const double vm = std::sqrt(0.5 * (d01 * d01 + d12 * d12 + d20 * d20) +
@@ -61,7 +76,7 @@ struct Sampler {
   int body;
   const BoxMesh& mesh;
   Placement ref;
-  double lambda, mu;
+  ElasticLaw law;
 
   // Element box in material coordinates, current layer h.
   void ElementBox(int ix, int iy, int iz, Vec3* lo, Vec3* hi) const {
@@ -86,7 +101,7 @@ struct Sampler {
     m.Interpolate(body, X, m.q(), false, &r, &G);
     const Vec3 c(0.5 * mesh.spec().width, 0.5 * mesh.spec().height, mesh.spec().h0);
     const Vec3 r0 = ref.origin + ref.R * (X - c);
-    const auto f = CalcSampleFields(G, r - r0, lambda, mu);
+    const auto f = CalcSampleFields(G, r - r0, law);
     out->position.push_back(r);
     out->reference.push_back(r0);
     for (int k = 0; k < kNumSampleFields; ++k) out->field[k].push_back(f[k]);
@@ -100,7 +115,7 @@ BodySampling SampleBody(const Model& m, int body, const SamplingOptions& o) {
   o.Validate();
   const BoxMesh& mesh = m.mesh(body);
   const Material& mat = m.element(body).material();
-  Sampler sp{m, body, mesh, o.reference ? *o.reference : mesh.spec().placement, mat.Lambda(), mat.Mu()};
+  Sampler sp{m, body, mesh, o.reference ? *o.reference : mesh.spec().placement, ElasticLaw::Of(mat, m.element(body).options().locking)};
   BodySampling out;
   const int n = o.face_resolution;
   const int nz = mesh.num_layers() - 1;

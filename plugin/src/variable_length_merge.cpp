@@ -114,6 +114,7 @@ void MergePatch::Remap(Model* model, const Vec3& about, double e_target) const {
   {
     const Material& mat = m.element(body_).material();
     const double lam = mat.Lambda(), mu = mat.Mu(), rho = mat.rho;
+    const ElasticLaw law = ElasticLaw::Of(mat, m.element(body_).options().locking);  // the element's own law
     const double reg = 1e-9 * mu / (ell * ell);
     const int nu = 3 * nd;
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nu, nu);
@@ -149,7 +150,12 @@ void MergePatch::Remap(Model* model, const Vec3& about, double e_target) const {
           B.col(3 * u + i) = strain(dF);
         }
       Eigen::Matrix<double, 6, 6> C = Eigen::Matrix<double, 6, 6>::Zero();
-      C.topLeftCorner<3, 3>().setConstant(lam);
+      if (law.decoupled) {  // Locking::kDecoupled (material.hpp)
+        C.topLeftCorner<2, 2>().setConstant(law.lambda_t);
+        C(2, 2) = law.kappa_h;
+      } else {
+        C.topLeftCorner<3, 3>().setConstant(lam);
+      }
       for (int k = 0; k < 3; ++k) C(k, k) += 2 * mu;
       for (int k = 3; k < 6; ++k) C(k, k) = mu;
       H.noalias() += dV * B.transpose() * C * B;

@@ -40,6 +40,8 @@ struct ElementOptions {
   ElasticPath elastic_path = ElasticPath::kInvariant;
   /// Kelvin–Voigt (stiffness-proportional) damping time β [s]: S = C : (E + β Ė).
   double stiffness_damping = 0.0;
+  /// Locking remedy (material.hpp, docs/locking.md); kNone keeps the paper's isotropic element.
+  Locking locking = Locking::kNone;
   /// Throws ale::InvalidArgument naming the bad option and its value.
   void Validate() const;
 };

@@ -49,7 +49,11 @@ class InvariantElastic {
   /// Integrates 𝕂 for the box a × b × c and material m with `points` Gauss points per direction
   /// (1..10). Throws ale::InvalidArgument for a, b, c ≤ 0, an invalid material or bad `points`.
   /// Cost: ≈ 45 M multiply-adds (≈ 3 ms) at the default 7 points, once per element length.
-  InvariantElastic(double a, double b, double c, const Material& m, int points = kExactQuadrature);
+  /// `locking` selects the law (material.hpp): kDecoupled splits the λ term into λ_t over the
+  /// section's normal strains and κ_h on E_hh, one more rank update of the same blocks; every
+  /// kernel below is unchanged, so force and tangent cost the same.
+  InvariantElastic(double a, double b, double c, const Material& m, int points = kExactQuadrature,
+                   Locking locking = Locking::kNone);
   ~InvariantElastic();
   InvariantElastic(InvariantElastic&&) noexcept;
   InvariantElastic& operator=(InvariantElastic&&) noexcept;
@@ -84,6 +88,7 @@ class InvariantElastic {
   double b() const { return b_; }
   double c() const { return c_; }
   int points() const { return points_; }
+  Locking locking() const { return locking_; }
   double lambda() const { return lambda_; }
   double mu() const { return mu_; }
 
@@ -97,6 +102,7 @@ class InvariantElastic {
   struct Impl;
   double a_, b_, c_, lambda_, mu_;
   int points_;
+  Locking locking_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "ale/mesh.hpp"
+#include "ale/material.hpp"
 #include "ale/types.hpp"
 
 namespace ale {
@@ -63,5 +64,7 @@ BodySampling SampleBody(const Model& m, int body, const SamplingOptions& options
 /// The fields at material point X from the position gradient G = ∂r/∂(x, y, h) and the
 /// displacement vector u (used by SampleBody; exposed for tests).
 std::array<double, kNumSampleFields> CalcSampleFields(const Mat3& G, const Vec3& u, double lambda, double mu);
+/// The same with the stress of an element's law (ElementOptions::locking, material.hpp).
+std::array<double, kNumSampleFields> CalcSampleFields(const Mat3& G, const Vec3& u, const ElasticLaw& law);
 
 }  // namespace ale
