@@ -357,7 +357,11 @@ int CmdResume(const std::vector<std::string>& rest, const std::vector<std::strin
   }
   ParamSet params;
   try {
-    params = ParamSet(sc->params(), std::map<std::string, std::string>(ck.parameters.begin(), ck.parameters.end()));
+    std::map<std::string, std::string> values(ck.parameters.begin(), ck.parameters.end());
+    // Checkpoints written before the `locking` parameter existed ran the plain element.
+    for (const ParamSpec& s : sc->params())
+      if (s.name == "locking") values.emplace("locking", "none");
+    params = ParamSet(sc->params(), values);
   } catch (const ParameterError& e) {
     return UsageError("resume: the checkpoint's parameters do not fit scene '" + ck.scene + "' of this ale_scene: " + e.what(),
                       false);

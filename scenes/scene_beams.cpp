@@ -94,6 +94,7 @@ class CantileverScene : public Scene {
     p.push_back(mode);
     Append(&p, SolverParams());
     p.push_back(CheckpointEveryParam());
+    p.push_back(LockingParam("decoupled"));  // a slender beam: the remedy (identical at the default nu = 0)
     return p;
   }
   bool SupportsCheckpoints(const ParamSet& p) const override { return p.choice("mode") == "dynamic"; }
@@ -155,6 +156,7 @@ class HelixScene : public Scene {
         OutputEveryParam(10),
     };
     Append(&p, SolverParams("mixed"));
+    p.push_back(LockingParam("decoupled"));  // a slender beam: the remedy (identical at the paper's nu = 0)
     return p;
   }
   void Run(const ParamSet& p, Recorder& rec) override {
@@ -202,6 +204,7 @@ class PendulumScene : public Scene {
     };
     Append(&p, SolverParams("standard", 5));
     p.push_back(CheckpointEveryParam());
+    p.push_back(LockingParam("none"));  // 0.5 m x 0.1 m x 0.1 m: a stocky body, not a thin one
     return p;
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }

@@ -57,6 +57,7 @@ class HubDeployScene : public Scene {
         OutputEveryParam(10),
         QuadratureParam(),
         ElasticPathParam(),
+        LockingParam("decoupled"),
         LinearSolverParam(),
         ReuseTangentParam(),
         ThreadsParam(),

@@ -63,6 +63,14 @@ ParamSpec ElasticPathParam() {
                      "quadrature with `quadrature` points (elements whose length varies always use quadrature)",
                      {"quadrature", "invariant"});
 }
+ParamSpec LockingParam(const std::string& def) {
+  return ChoiceParam("locking", def,
+                     "locking remedy of the solid element in bending: none (the paper's isotropic element; with one "
+                     "element through a thin section and nu > 0 it is too stiff in bending) or decoupled (the axial "
+                     "normal strain without Poisson coupling: E*A and E*I of beam theory; the same as none at nu = 0; "
+                     "docs/locking.md)",
+                     {"none", "decoupled"});
+}
 ParamSpec LinearSolverParam(const std::string& def) {
   return ChoiceParam("linear_solver", def,
                      "sparse direct solver of the Newton iterations (auto: CHOLMOD Cholesky for symmetric systems "
@@ -124,6 +132,8 @@ ElementOptions ElementOptionsFrom(const ParamSet& p) {
   ElementOptions o;
   o.quadrature = p.integer("quadrature");
   o.elastic_path = p.choice("elastic_path") == "invariant" ? ElasticPath::kInvariant : ElasticPath::kQuadrature;
+  for (const auto& [name, value] : p.resolved())
+    if (name == "locking") o.locking = p.choice("locking") == "decoupled" ? Locking::kDecoupled : Locking::kNone;
   return o;
 }
 

@@ -15,6 +15,8 @@ namespace ale::scenes {
 ParamSpec ElementsParam(int def, int min = 1, int max = 2000);
 ParamSpec QuadratureParam();
 ParamSpec ElasticPathParam();
+/// `locking` (none | decoupled; ElementOptions::locking), default `def`.
+ParamSpec LockingParam(const std::string& def);
 /// `linear_solver` with default `def` (the beam and moving-beam scenes: blocklu, measured fastest
 /// in docs/benchmarks/work_precision.md; others: sparselu).
 ParamSpec LinearSolverParam(const std::string& def = "sparselu");

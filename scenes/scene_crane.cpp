@@ -70,6 +70,7 @@ class CraneScene : public Scene {
         OutputEveryParam(10),
         QuadratureParam(),
         ElasticPathParam(),
+        LockingParam("decoupled"),
         LinearSolverParam(),
         ReuseTangentParam(),
         ThreadsParam(),

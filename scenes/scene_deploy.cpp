@@ -95,6 +95,7 @@ class MovingBeamScene : public Scene {
         RealParam("law_period", "2", "s", "law=oscillating: period of the oscillation", 0, 1e6, true),
         CheckpointEveryParam(),
         TangentParam("standard"),
+        LockingParam("decoupled"),  // the thin strip locks with the plain element (docs/locking.md)
     };
     return p;
   }
@@ -352,7 +353,8 @@ class SlideScene : public Scene {
             LinearSolverParam("blocklu"),
             ReuseTangentParam(),
             ThreadsParam(),
-            TangentParam("standard")};
+            TangentParam("standard"),
+            LockingParam("decoupled")};
   }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double W = p.real("thickness"), H = p.real("width"), L0 = p.real("L_start"), F = p.real("force");

@@ -154,6 +154,45 @@ TEST_F(SceneBeams, PendulumEnergyDrift) {
   EXPECT_GT(kmax, 10.0) << "the pendulum must actually swing";
 }
 
+// The same with the locking remedy (ElementOptions::locking, docs/locking.md): the decoupled law
+// is hyperelastic (W = μ E:E + ½λ_t (E_xx + E_yy)² + μν E_hh²), so ρ∞ = 1 conserves the energy
+// to the same order; the bound is PendulumEnergyDrift's.
+TEST_F(SceneBeams, PendulumEnergyDriftWithTheLockingRemedy) {
+  const SceneRun r = RunInProcess(
+      "pendulum", {{"elements", "1"}, {"dt", "1e-3"}, {"t_end", "1"}, {"rho_inf", "1"}, {"locking", "decoupled"}}, "pl");
+  ASSERT_EQ(r.outcome.status, "ok") << r.outcome.message;
+  const auto E = r.history.column("E_total"), K = r.history.column("E_kin");
+  double drift = 0;
+  for (double e : E) drift = std::max(drift, std::abs(e - E[0]));
+  const double kmax = *std::max_element(K.begin(), K.end());
+  std::printf("pendulum, locking=decoupled: max|E_total − E_total(0)| / max E_kin = %.3e\n", drift / kmax);
+  EXPECT_LT(drift / kmax, 6.5e-5);
+  EXPECT_GT(kmax, 10.0);
+}
+
+// `locking`: the plain element stays selectable (`none`), the remedy is the plain element at ν = 0
+// (same history, bit for bit), and at ν = 0.3 the remedy is what brings the clamped cantilever to
+// beam theory (Timoshenko with κ = 5/6, the scene's beam_theory_tip_uz; docs/locking.md: the plain
+// element with 8 elements through 2 m x 0.1 m x 0.1 m is ≈ 1.9 % too stiff at ν = 0.3).
+TEST_F(SceneBeams, LockingNoneIsThePlainElementAndTheRemedyReachesBeamTheory) {
+  const auto tip = [](const SceneRun& r) { return r.history.column("tip_z").back(); };
+  const SceneRun n0 = RunInProcess("cantilever", {{"locking", "none"}}, "ln0");
+  const SceneRun d0 = RunInProcess("cantilever", {{"locking", "decoupled"}}, "ld0");
+  ASSERT_EQ(n0.outcome.status, "ok");
+  ASSERT_EQ(d0.outcome.status, "ok");
+  EXPECT_EQ(n0.history.rows, d0.history.rows) << "at nu = 0 the remedy must be the plain element";
+  const SceneRun n3 = RunInProcess("cantilever", {{"locking", "none"}, {"nu", "0.3"}}, "ln3");
+  const SceneRun d3 = RunInProcess("cantilever", {{"nu", "0.3"}}, "ld3");  // default: decoupled
+  ASSERT_EQ(d3.summary["parameters"]["locking"], "decoupled");
+  const double beam = d3.summary["results"]["beam_theory_tip_uz"].get<double>();
+  // tip_z − height/2 is the deflection of the centroid; the beam starts at z = H/2
+  const double z0 = d3.history.column("tip_z").front();
+  const double en = (tip(n3) - z0) / beam - 1, ed = (tip(d3) - z0) / beam - 1;
+  std::printf("cantilever nu = 0.3, 8 elements: plain %+.3e, decoupled %+.3e vs Timoshenko\n", en, ed);
+  EXPECT_LT(std::abs(ed), 5e-3);
+  EXPECT_LT(en, -1e-2) << "the plain element should lock here (else this test does not see the remedy)";
+}
+
 TEST_F(SceneBeams, PendulumElementCountsAgree) {
   // tip_z histories of 1, 2, 4 elements vs 8 (t_end = 0.5, dt = 1e-3), relative to the
   // amplitude max|tip_z − tip_z(0)| of the 8-element run.
@@ -471,8 +510,8 @@ TEST_F(SceneBeams, DeployOscillatesAtCantileverFrequencyAndSplitsSmoothly) {
   EXPECT_LE(dz_event, 1.5 * max_dz) << "tip jumps at the split";
   // Oscillation period against the first cantilever frequency of the current length.
   // Reference: ω1(L) = 1.8751² √(EI/(ρ A L⁴)) (Euler–Bernoulli), corrected by the model's
-  // static stiffness ratio κ = P_model/P_beam (from the pre-load that produced δ0; ν = 0.3 makes
-  // the ANCF solid stiffer: Poisson locking), ω = ω1 √κ. Tolerance 4 %, the sum of: the
+  // static stiffness ratio κ = P_model/P_beam (from the pre-load that produced δ0; with
+  // locking=none ν = 0.3 makes the ANCF solid stiffer: Poisson locking), ω = ω1 √κ. Tolerance 4 %, the sum of: the
   // difference between the static (tip-load) and the first-mode stiffness ratio (≈ 1 %), the
   // length change during a period (v T / L ≈ 2 %, to first order removed by taking L at
   // mid-period), the axial-speed effect v/(ω L) < 0.5 % and the 3-element discretisation of the
@@ -485,6 +524,13 @@ TEST_F(SceneBeams, DeployOscillatesAtCantileverFrequencyAndSplitsSmoothly) {
   std::printf("deploy: stiffness ratio %.4f, %zu periods, worst period error vs cantilever %.3e, mass err %.1e\n",
               kappa, periods, worst, mass_err);
   EXPECT_LT(worst, 0.04);
+  // With the locking remedy (locking=decoupled, the scene's default; docs/locking.md) the model's
+  // static stiffness is beam theory's and the periods match ω1(L) itself, uncorrected: the
+  // accuracy the remedy is for, 1.5 % per cycle (the plain element: κ = 1.09, 5–7 % here).
+  const double worst_beam = WorstPeriodError(t, z, 2.9, 1.8, 0.1, 1.0, &periods);
+  std::printf("deploy: worst period error vs the Euler–Bernoulli cantilever (kappa = 1) %.3e\n", worst_beam);
+  EXPECT_NEAR(kappa, 1.0, 5e-3);
+  EXPECT_LT(worst_beam, 0.015);
 }
 
 TEST_F(SceneBeams, RetractMergesBoundaryElement) {
@@ -504,6 +550,11 @@ TEST_F(SceneBeams, RetractMergesBoundaryElement) {
                 periods, worst);
     ASSERT_GE(periods, 1u);
     EXPECT_LT(worst, 0.04);
+    // the remedy (default): beam theory's stiffness and periods, as in the deploy test
+    const double worst_beam = WorstPeriodError(t, z, 2.95, 3.0, -0.1, 1.0, &periods);
+    std::printf("retract: worst period error vs the Euler–Bernoulli cantilever (kappa = 1) %.3e\n", worst_beam);
+    EXPECT_NEAR(kappa, 1.0, 5e-3);
+    EXPECT_LT(worst_beam, 0.015);
   }
   double mass_err = 0;
   for (size_t i = 0; i < t.size(); ++i) mass_err = std::max(mass_err, std::abs(mass[i] / (kDepRho * kDepA * L[i]) - 1));
@@ -530,9 +581,15 @@ TEST_F(SceneBeams, RetractMergesBoundaryElement) {
   for (size_t i = 1; i < t.size(); ++i)
     if (n[i] != n[i - 1]) ie = i;
   ASSERT_GT(ie, 0u);
+  // No strain-energy spike after the merge: 0.02 s later E_strain exceeds its value before the
+  // merge by less than 10 % of the total energy (the unrelaxed merge added 0.029 J, half of it).
+  // Not a ratio of E_strain alone: the bending vibration itself moves E_strain by ~1e-3 J in
+  // 0.02 s, in a direction that depends on where in the cycle the merge falls (with the locking
+  // remedy it falls on the rising part: 1.67e-3 -> 2.56e-3 J, E_total continuous to 1e-5 J).
+  const auto Et = r.history.column("E_total");
   for (size_t i = ie; i < t.size(); ++i)
     if (t[i] > t[ie] + 0.02) {
-      EXPECT_LT(Es[i], 1.5 * Es[ie - 1]) << "the spike must ring down";
+      EXPECT_LT(Es[i] - Es[ie - 1], 0.1 * Et[ie - 1]) << "the spike must ring down";
       break;
     }
 }
