@@ -45,11 +45,12 @@ constexpr double kA = 0.2, kB = 0.1, kC = 0.5;
 constexpr double kBeta = 0.01;  // Kelvin–Voigt damping time [s]
 const ale::Material kSteel{2.0e11, 0.3, 7800.0};
 
-ale::SolidElement MakeElement(ElasticPath path, int n, double beta = 0.0) {
+ale::SolidElement MakeElement(ElasticPath path, int n, double beta = 0.0, ale::Locking locking = ale::Locking::kNone) {
   ale::ElementOptions o;
   o.elastic_path = path;
   o.quadrature = n;
   o.stiffness_damping = beta;
+  o.locking = locking;
   return ale::SolidElement(kA, kB, kSteel, o);
 }
 
@@ -199,6 +200,44 @@ void BM_ElasticForceTangent(benchmark::State& state, ElasticPath path, int n, bo
 ALE_ELASTIC_BENCH(BM_ElasticForce);
 ALE_ELASTIC_BENCH(BM_ElasticForceTangent);
 
+// ====================== locking remedy (ElementOptions::locking, docs/locking.md) ======================
+// The same kernels with Locking::kDecoupled, to be read against the plain rows above (same state,
+// same element): the invariant path has one more rank update at construction and the same
+// kernels; the quadrature tangent one more symmetric product over 2 np point columns.
+
+void BM_DecoupledForce(benchmark::State& state, ElasticPath path, int n) {
+  const auto el = MakeElement(path, n, 0.0, ale::Locking::kDecoupled);
+  const auto t = el.MakeFixedLength(kC);
+  const Mat3x32 e = DeformedState();
+  Vec96 f;
+  for (auto _ : state) {
+    el.CalcElasticForce(*t, e, nullptr, &f);
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(PathLabel(path, n) + " decoupled");
+}
+void BM_DecoupledForceTangent(benchmark::State& state, ElasticPath path, int n) {
+  const auto el = MakeElement(path, n, 0.0, ale::Locking::kDecoupled);
+  const auto t = el.MakeFixedLength(kC);
+  const Mat3x32 e = DeformedState();
+  Vec96 f;
+  auto K = std::make_unique<Mat96>();
+  for (auto _ : state) {
+    el.CalcElasticForceAndTangent(*t, e, nullptr, &f, K.get());
+    benchmark::DoNotOptimize(f.data());
+    benchmark::DoNotOptimize(K->data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(PathLabel(path, n) + " decoupled");
+}
+BENCHMARK_CAPTURE(BM_DecoupledForce, quad4, ElasticPath::kQuadrature, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecoupledForce, quad7, ElasticPath::kQuadrature, 7)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecoupledForce, invariant, ElasticPath::kInvariant, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecoupledForceTangent, quad4, ElasticPath::kQuadrature, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecoupledForceTangent, quad7, ElasticPath::kQuadrature, 7)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecoupledForceTangent, invariant, ElasticPath::kInvariant, 4)->Unit(benchmark::kMicrosecond);
+
 // ================================ tables and mass matrix ================================
 
 // MakeFixedLength (one-off per element length): elastic tables at np points — per point the
@@ -305,9 +344,9 @@ double AleElasticFlops(int np, bool jacobian) {
   return jacobian ? (5846.0 + 2850 + 4292 + 21350 + 12414) * np + 20592 + 196 : 5846.0 * np;
 }
 
-void BM_AleElasticForce(benchmark::State& state, bool jacobian) {
+void BM_AleElasticForce(benchmark::State& state, bool jacobian, ale::Locking locking = ale::Locking::kNone) {
   const int n = 4;
-  const auto el = MakeElement(ElasticPath::kQuadrature, n);
+  const auto el = MakeElement(ElasticPath::kQuadrature, n, 0.0, locking);
   const Vec98 q = AleState();
   Vec98 f;
   auto K = std::make_unique<Mat98>();
@@ -318,10 +357,15 @@ void BM_AleElasticForce(benchmark::State& state, bool jacobian) {
     benchmark::ClobberMemory();
   }
   SetFlops(state, AleElasticFlops(n * n * n, jacobian));
-  state.SetLabel(std::string("quad 4, 98 coords") + (jacobian ? ", with Jacobian" : ", force only"));
+  state.SetLabel(std::string("quad 4, 98 coords") + (jacobian ? ", with Jacobian" : ", force only") +
+                 (locking == ale::Locking::kDecoupled ? ", decoupled" : ""));
 }
 BENCHMARK_CAPTURE(BM_AleElasticForce, force_only, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_AleElasticForce, with_jacobian, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_AleElasticForce, force_only_decoupled, false, ale::Locking::kDecoupled)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_AleElasticForce, with_jacobian_decoupled, true, ale::Locking::kDecoupled)
+    ->Unit(benchmark::kMicrosecond);
 
 // ============================ tangent split (replica, quad 4) ============================
 // A stage-by-stage replica of the quadrature tangent kernel *before* its rewrite (the Eigen

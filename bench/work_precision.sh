@@ -3,8 +3,8 @@
 #   bash bench/work_precision.sh [BUILD_DIR] [OUT_DIR]      (defaults: build, docs/benchmarks)
 #   QUICK=1 ...  smaller grids (a few minutes); HELIX_FULL=1 adds the standard-tangent helix at
 #                100 load steps (~3 min).
-#   ONLY="pendulum scaling" ...  run only these studies (cantilever pendulum helix deploy spinup
-#                scaling) and append their rows to an existing OUT_DIR/work_precision.csv.
+#   ONLY="pendulum scaling" ...  run only these studies (cantilever pendulum helix deploy
+#                deploy_locking spinup scaling) and append their rows to an existing OUT_DIR/work_precision.csv.
 # Writes OUT_DIR/work_precision.csv (one row per run), OUT_DIR/work_precision.md (tables) and
 # OUT_DIR/wp_*.png (log–log, gnuplot pngcairo). Errors are against a reference named in every
 # table: an analytic one where it exists, else a converged run at much finer settings. Times are
@@ -108,6 +108,21 @@ run deploy_mesh deploy "nominal0.6_Lmax1.2" --set t_end=6 --set dt=2e-3 --set L_
 #    frames: none asked (no rendering work at all) against 25 frames/s at 640x360.
 run deploy_render deploy none --set t_end=2
 run deploy_render deploy render25fps --set t_end=2 --render --fps 25 --size 640x360
+fi
+
+# 4a. deploy at nu = 0.3 (the seed's strip), the whole run: locking remedy x mesh. Error: the
+#     vibration period of every cycle against 2 pi / omega_1(L) of the current length (analytic,
+#     bench/deploy_periods.py); CPU time of the run.
+if want deploy_locking; then
+#     DEPLOY_LOCKING_MESHES="2 6" ... runs only these meshes (elements at t = 0).
+for cfg in "2 0.9 1.35 0.45" "3 0.6 0.9 0.3" "4 0.45 0.675 0.225" "6 0.3 0.45 0.15" "12 0.15 0.225 0.075"; do
+  read -r ne nom lmax lmin <<< "$cfg"
+  [[ "$QUICK" == 1 && $ne -gt 6 ]] && continue
+  [[ -n "${DEPLOY_LOCKING_MESHES:-}" && " $DEPLOY_LOCKING_MESHES " != *" $ne "* ]] && continue
+  for lk in none decoupled; do
+    run deploy_locking deploy "${lk}_e${ne}" --set elements=$ne --set nominal=$nom --set L_max=$lmax --set L_min=$lmin --set locking=$lk
+  done
+done
 fi
 
 # 4b. spinup (Simbody bridge; Kane, Ryan & Banerjee 1987): tip chordwise deflection, its minimum

@@ -251,6 +251,28 @@ if mref:
     plots.append(("wp_deploy_mesh.png", "deploy: mesh error vs work", "wall time [s]", "RMS tip_z error / RMS tip_z",
                   [("mesh", pts)]))
 
+dl = study("deploy_locking")
+if dl:
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import deploy_periods
+    lines, series = [], {}
+    for r in sorted(dl, key=lambda r: (r["label"].split("_e")[0], int(r["label"].split("_e")[1]))):
+        lk, ne = r["label"].split("_e")
+        p = deploy_periods.periods(r["out"])
+        lines.append([lk, ne, p["cycles"], f"{100 * p['min_err']:+.2f} %", f"{100 * p['max_err']:+.2f} %",
+                      f"{100 * p['mean_err']:+.2f} %", f"{100 * p['mean_abs_err']:.2f} %", g(r["cpu"]), g(r["t"])])
+        series.setdefault(lk, []).append((r["cpu"], max(p["mean_abs_err"], 1e-6)))
+    table("Deploy at ν = 0.3 (seed 4.3, whole run): locking remedy × mesh",
+          ["locking", "elements at t = 0", "cycles", "min period error", "max period error", "mean", "mean |error|",
+           "CPU s", "wall s"], lines,
+          "Error of every vibration period (between upward zero crossings of tip_z) against 2π/ω₁(L), "
+          "ω₁ = 1.8751² √(EI/ρA)/L² of the length at the middle of the cycle (Euler–Bernoulli cantilever; "
+          "`bench/deploy_periods.py`). Mesh: elements = L_start / nominal, L_max = 1.5 nominal, L_min = nominal / 2; "
+          "dt = 2e-3 s, ρ∞ = 0.9 (the scene's defaults). `none`: the plain element, `decoupled`: the remedy "
+          "(docs/locking.md).")
+    plots.append(("wp_deploy_locking.png", "deploy, nu = 0.3: period error vs CPU time", "CPU time [s]",
+                  "mean |period error| vs 2 pi/omega_1(L)", list(series.items())))
+
 sp = study("spinup")
 sref = next((r for r in sp if r["label"] == "ref"), None)
 if sref:
