@@ -97,6 +97,7 @@ class WinchScene : public Scene {
         OutputEveryParam(5),
         QuadratureParam(),
         ElasticPathParam(),
+        LockingParam("decoupled"),
         LinearSolverParam(),
         ReuseTangentParam(),
         ThreadsParam(),
