@@ -263,7 +263,7 @@ if dl:
                       f"{100 * p['mean_err']:+.2f} %", f"{100 * p['mean_abs_err']:.2f} %", g(r["cpu"]), g(r["t"])])
         series.setdefault(lk, []).append((r["cpu"], max(p["mean_abs_err"], 1e-6)))
     table("Deploy at ν = 0.3 (seed 4.3, whole run): locking remedy × mesh",
-          ["locking", "elements at t = 0", "cycles", "min period error", "max period error", "mean", "mean |error|",
+          ["locking", "elements at t = 0", "cycles", "min period error", "max period error", "mean", "mean of abs. error",
            "CPU s", "wall s"], lines,
           "Error of every vibration period (between upward zero crossings of tip_z) against 2π/ω₁(L), "
           "ω₁ = 1.8751² √(EI/ρA)/L² of the length at the middle of the cycle (Euler–Bernoulli cantilever; "
