@@ -98,6 +98,7 @@ class CantileverScene : public Scene {
                     "load increment that reaches each multiple of this load factor lambda [-] (0.25: at lambda = 0.25, "
                     "0.5, 0.75); ale_scene resume DIR continues from the last one; 0: only when interrupted";
     p.push_back(every);
+    p.push_back(LockingParam("decoupled"));  // a slender beam: the remedy (identical at the default nu = 0)
     return p;
   }
   bool SupportsCheckpoints(const ParamSet& p) const override {
@@ -158,6 +159,7 @@ class HelixScene : public Scene {
     };
     Append(&p, SolverParams("mixed"));
     p.push_back(CheckpointEveryLoadParam());
+    p.push_back(LockingParam("decoupled"));  // a slender beam: the remedy (identical at the paper's nu = 0)
     return p;
   }
   bool SupportsCheckpoints(const ParamSet& p) const override { return StaticsCheckpointable(p); }
@@ -206,6 +208,7 @@ class PendulumScene : public Scene {
     };
     Append(&p, SolverParams("standard", 5));
     p.push_back(CheckpointEveryParam());
+    p.push_back(LockingParam("none"));  // 0.5 m x 0.1 m x 0.1 m: a stocky body, not a thin one
     return p;
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }
