@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ale/render/scale.hpp"
+
 namespace ale::render {
 namespace {
 
@@ -120,7 +122,7 @@ void TessellatePrimitive(const RigidPrimitive& p, TriangleMesh* out, std::vector
   }
 }
 
-bool CalcBounds(const Snapshot& s, Vec3f* lo, Vec3f* hi) {
+bool CalcBodyBounds(const Snapshot& s, Vec3f* lo, Vec3f* hi) {
   bool any = false;
   for (const auto& m : s.meshes)
     for (const auto& p : m.positions) Grow(p, lo, hi, &any);
@@ -135,6 +137,59 @@ bool CalcBounds(const Snapshot& s, Vec3f* lo, Vec3f* hi) {
       for (const auto& p : l.points) Grow(p, lo, hi, &any);
   }
   return any;
+}
+
+bool CalcBounds(const Snapshot& s, Vec3f* lo, Vec3f* hi) {
+  bool any = CalcBodyBounds(s, lo, hi);
+  if (s.floor.visible) {
+    const Floor& f = s.floor;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) {
+        Vec3f p;
+        for (int k = 0; k < 3; ++k) p[k] = f.origin[k] + a * f.size_u * f.u[k] + b * f.size_v * f.v[k];
+        Grow(p, lo, hi, &any);
+      }
+  }
+  return any;
+}
+
+Floor MakeFloor(const Vec3f& lo, const Vec3f& hi, const Vec3f& vertical, float spacing, float extend) {
+  const auto dot = [](const Vec3f& a, const Vec3f& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  Floor f;
+  f.visible = true;
+  Vec3f n = vertical;
+  const float nn = std::sqrt(dot(n, n));
+  n = nn > 0 ? Vec3f{n[0] / nn, n[1] / nn, n[2] / nn} : Vec3f{0, 0, 1};
+  // u: the world axis least along n, made normal to it; v = n × u (a right-handed u, v, n).
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(n[i]) < std::abs(n[k])) k = i;
+  Vec3f u{0, 0, 0};
+  u[k] = 1;
+  const float un = dot(u, n);
+  for (int i = 0; i < 3; ++i) u[i] -= un * n[i];
+  const float ul = std::sqrt(dot(u, u));
+  for (int i = 0; i < 3; ++i) u[i] /= ul;
+  f.u = u;
+  f.v = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+  float lu = 1e30f, hu = -1e30f, lv = 1e30f, hv = -1e30f, ln = 1e30f, hn = -1e30f;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3f p{c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]};
+    lu = std::min(lu, dot(p, f.u)), hu = std::max(hu, dot(p, f.u));
+    lv = std::min(lv, dot(p, f.v)), hv = std::max(hv, dot(p, f.v));
+    ln = std::min(ln, dot(p, n)), hn = std::max(hn, dot(p, n));
+  }
+  const float span = std::max({hu - lu, hv - lv, 1e-6f});
+  f.spacing = spacing > 0 ? spacing : static_cast<float>(NiceNumber(span / 10.0, true));
+  // Grid lines on multiples of the spacing (through the world origin), a spacing of margin.
+  const float s = f.spacing, m = 0.5f * s + std::max(0.0f, extend) * span;
+  const float u0 = std::floor((lu - m) / s) * s, u1 = std::ceil((hu + m) / s) * s;
+  const float v0 = std::floor((lv - m) / s) * s, v1 = std::ceil((hv + m) / s) * s;
+  const float h = ln - 0.05f * std::max(span, hn - ln);
+  for (int i = 0; i < 3; ++i) f.origin[i] = u0 * f.u[i] + v0 * f.v[i] + h * n[i];
+  f.size_u = u1 - u0;
+  f.size_v = v1 - v0;
+  return f;
 }
 
 }  // namespace ale::render

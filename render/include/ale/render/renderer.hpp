@@ -26,16 +26,19 @@ void WritePng(const std::string& path, const Image& img, int compression_level =
 class Renderer {
  public:
   /// Creates the OSMesa core-profile context (one per renderer) and its buffers; throws
-  /// std::runtime_error if OSMesa cannot give an OpenGL 3.3 core context.
-  Renderer(int width, int height);
+  /// std::runtime_error if OSMesa cannot give an OpenGL 3.3 core context. `samples` > 1:
+  /// anti-aliasing by multisampling with that many samples per pixel (clamped to what the
+  /// driver offers: llvmpipe has 4; samples() tells), 1: none.
+  Renderer(int width, int height, int samples = 4);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
   int width() const;
   int height() const;
-  /// Draws the snapshot (depth test, headlight Lambert lighting, element edges, time stamp,
-  /// colour bar, labels) and returns the image.
+  int samples() const;  ///< samples per pixel in use (1: no anti-aliasing)
+  /// Draws the snapshot (depth test, headlight Lambert lighting, element edges, floor grid with
+  /// its scale bar, time stamp, caption, colour bar, labels) and returns the image.
   const Image& Render(const Snapshot& s, const ViewCamera& camera);
 
   /// OSMesa contexts created by this process so far (a run without --render must keep it 0).
