@@ -30,7 +30,8 @@ const char kUsage[] =
     "       ale_scene describe SCENE\n"
     "       ale_scene run SCENE [--set NAME=VALUE]... [--out DIR]\n"
     "                 [--render] [--fps N] [--size WxH] [--field NAME] [--vtk] [--resolution N]\n"
-    "                 [--camera fit|fixed|follow] [--eye X,Y,Z] [--target X,Y,Z] [--view X,Y,Z]\n"
+    "                 [--camera fit|fixed|follow|refit|corotating] [--eye X,Y,Z] [--target X,Y,Z]\n"
+    "                 [--view X,Y,Z] [--up X,Y,Z] [--warp K] [--aa N] [--floor on|off] [--range LO,HI]\n"
     "       ale_scene resume DIR\n"
     "       ale_scene sweep [SCENE] [--study FILE] [--grid NAME=V1,V2,...] [--random NAME=DIST] ...\n"
     "       ale_scene sweep --resume DIR | --collect DIR      (options: ale_scene sweep --help)\n"
@@ -57,13 +58,24 @@ const char kUsage[] =
     "  --fps N           frames per simulated second (default 25)\n"
     "  --size WxH        image size in pixels (default 1280x720)\n"
     "  --field NAME      colour field: von_mises [Pa] (Cauchy stress), axial_strain [-] (Green E_hh),\n"
-    "                    displacement [m] (default von_mises)\n"
+    "                    displacement [m] (default: the scene's, von_mises for every scene)\n"
+    "  --warp K          draw the displacement from the reference placement times K (deploy/retract: from\n"
+    "                    the undeformed beam at the current flow), like ParaView's warp by vector; the frame\n"
+    "                    says \"displacement x K\" (default: the scene's: 40 deploy, 20 retract, else 1)\n"
+    "  --aa N            anti-aliasing, N samples per pixel (multisampling; default 4, 1 = off)\n"
+    "  --floor on|off    a floor grid under the bodies with a scale bar of one grid spacing (default on)\n"
+    "  --range LO,HI     fixed colour range [SI unit of the field]; default: robust (0.2 % and 99.8 %\n"
+    "                    quantiles; from 0 for von_mises and displacement), rounded to nice ends, growing\n"
     "  --resolution N    sampling grid per element face, N x N (default 10)\n"
     "  --vtk             ParaView output at the same rate: DIR/vtk/SCENE_%05d.vtu (linear hexahedra,\n"
     "                    4 x 4 x 4 per element; reference, displacement and the fields) and DIR/SCENE.pvd\n"
-    "  --camera PRESET   fit (default: everything in view, zooms out only), fixed (--eye, --target),\n"
-    "                    follow (tracks the scene's focus point, e.g. the beam tip)\n"
-    "  --eye X,Y,Z, --target X,Y,Z   fixed camera [m];  --view X,Y,Z   view direction of fit/follow\n"
+    "  --camera PRESET   fit (everything shown so far in view: follows a growing body, zooms out only),\n"
+    "                    fixed (--eye, --target), follow (tracks the scene's focus point, e.g. the beam tip),\n"
+    "                    refit (fits each frame anew: a sequence of load steps), corotating (turns with the\n"
+    "                    bodies' rigid rotation, e.g. a spinning hub's). Default: the scene's view (fit; helix\n"
+    "                    refit; the hub scenes corotating, down the spin axis)\n"
+    "  --eye X,Y,Z, --target X,Y,Z   fixed camera [m];  --view X,Y,Z   view direction of the other presets;\n"
+    "  --up X,Y,Z        the camera's up direction (default: the scene's)\n"
     "  Without --render and --vtk nothing is sampled or rendered (no GL context is made).\n"
     "\n"
     "SIGINT/SIGTERM stop the scene at its next step (status \"interrupted\"; resumable scenes also write\n"
@@ -120,7 +132,8 @@ Scene* FindScene(const std::vector<std::unique_ptr<Scene>>& scenes, const std::s
 
 bool IsRenderOption(const std::string& a) {
   const std::string name = a.substr(0, a.find('='));
-  for (const char* o : {"--fps", "--size", "--field", "--resolution", "--camera", "--eye", "--target", "--view"})
+  for (const char* o : {"--fps", "--size", "--field", "--resolution", "--camera", "--eye", "--target", "--view", "--up",
+                        "--warp", "--aa", "--floor", "--range"})
     if (name == o) return true;
   return false;
 }
@@ -140,12 +153,27 @@ std::string ApplyRenderOption(const std::string& name, const std::string& v, Ren
       return "--size expects WxH (e.g. 1280x720), got '" + v + "'";
   } else if (name == "--field") {
     o->field = v;
+    o->field_set = true;
+  } else if (name == "--warp") {
+    if (std::sscanf(v.c_str(), "%lf%c", &o->warp, &tail) != 1) return "--warp expects a number K (displacement x K), got '" + v + "'";
+    o->warp_set = true;
+  } else if (name == "--aa") {
+    if (std::sscanf(v.c_str(), "%d%c", &o->samples, &tail) != 1)
+      return "--aa expects an integer (samples per pixel, 1 = off), got '" + v + "'";
+  } else if (name == "--floor") {
+    if (v != "on" && v != "off") return "--floor expects on or off, got '" + v + "'";
+    o->floor = v == "on";
+  } else if (name == "--range") {
+    if (std::sscanf(v.c_str(), "%lf,%lf%c", &o->range_lo, &o->range_hi, &tail) != 2)
+      return "--range expects LO,HI (colour range in the field's SI unit), got '" + v + "'";
+    o->range_set = true;
   } else if (name == "--resolution") {
     if (std::sscanf(v.c_str(), "%d%c", &o->face_resolution, &tail) != 1)
       return "--resolution expects an integer, got '" + v + "'";
   } else if (name == "--camera") {
     try {
       o->camera.preset = ale::render::ParseCameraPreset(v);
+      o->camera_set = true;
     } catch (const std::exception& e) {
       return std::string("--camera: ") + e.what();
     }
@@ -157,6 +185,12 @@ std::string ApplyRenderOption(const std::string& name, const std::string& v, Ren
     if (name == "--view") {
       if (x[0] == 0 && x[1] == 0 && x[2] == 0) return "--view 0,0,0: the view direction must not be zero";
       o->camera.direction = x;
+      o->view_set = true;
+    }
+    if (name == "--up") {
+      if (x[0] == 0 && x[1] == 0 && x[2] == 0) return "--up 0,0,0: the camera's up direction must not be zero";
+      o->camera.up = x;
+      o->up_set = true;
     }
   }
   return "";

@@ -173,6 +173,7 @@ void FileRecorder::SetColumns(const std::vector<std::string>& names) {
     OpenHistoryForResume(names);
     return;
   }
+  if (frames_) frames_->SetAbscissa(names[0]);
   history_ = std::fopen(path.c_str(), "w");
   if (!history_) throw std::runtime_error("cannot open '" + path + "': " + Errno());
   columns_ = names;
@@ -430,7 +431,15 @@ RunOutcome RunScene(Scene& scene, const ParamSet& params, const RunOptions& opt)
   out.status = "ok";
   out.exit_code = 0;
   try {
-    if (opt.render.enabled()) rec->AttachFrames(std::make_unique<FrameOutput>(opt.out_dir, scene.name(), opt.render));
+    if (opt.render.enabled()) {
+      RenderOptions ro = opt.render;
+      ro.ApplySceneDefaults(scene.default_view());  // what the user did not choose, the scene does
+      rec->AttachFrames(std::make_unique<FrameOutput>(opt.out_dir, scene.name(), ro));
+      if (ro.render) {
+        rec->SetResult("frames_warp", ro.warp);
+        rec->SetResultText("frames_field", ro.field);
+      }
+    }
     scene.Run(params, *rec);
   } catch (const ParameterError& e) {
     out.status = "failed";

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "ale/render/camera.hpp"
 #include "ale/render/snapshot.hpp"
 
 namespace ale {
@@ -133,6 +134,46 @@ class Recorder {
   virtual const Checkpoint* resume_from() const { return nullptr; }
 };
 
+/// How a scene is best looked at (`run --render` uses it for every option not given): a view
+/// that shows its motion, the floor's orientation, a deformation scale and the colour field.
+struct ViewDefaults {
+  render::CameraSpec::Preset camera = render::CameraSpec::Preset::kFit;
+  render::Vec3f direction{-0.3f, 0.7f, -0.65f};  ///< view direction (from the eye toward the scene)
+  render::Vec3f up{0, 0, 1};                     ///< camera up
+  render::Vec3f vertical{0, 0, 1};               ///< floor normal, pointing up (against gravity)
+  double warp = 1;                               ///< displacement scale (--warp)
+  std::string field = "von_mises";               ///< colour field (--field)
+  /// Side view of a beam along +X bending along Z, from −Y and a little above.
+  static ViewDefaults SideOfBeamAlongX(double warp = 1) {
+    ViewDefaults v;
+    v.direction = {0.25f, 1.0f, -0.3f};
+    v.warp = warp;
+    return v;
+  }
+  /// Gravity along −`vertical`: the camera's up and the floor's normal, looking along `direction`.
+  static ViewDefaults Upright(const render::Vec3f& vertical, const render::Vec3f& direction) {
+    ViewDefaults v;
+    v.direction = direction;
+    v.up = v.vertical = vertical;
+    return v;
+  }
+  /// Each frame fitted anew (a load sequence whose shapes differ in size).
+  static ViewDefaults Refit() {
+    ViewDefaults v;
+    v.camera = render::CameraSpec::Preset::kRefit;
+    return v;
+  }
+  /// Down the spin axis +Z, the camera turning with the bodies (a hub's beam stands still and
+  /// shows its chordwise bending).
+  static ViewDefaults DownTheSpinAxis() {
+    ViewDefaults v;
+    v.camera = render::CameraSpec::Preset::kCorotating;
+    v.direction = {0, 0, -1};
+    v.up = {0, 1, 0};
+    return v;
+  }
+};
+
 class Scene {
  public:
   virtual ~Scene() = default;
@@ -148,6 +189,8 @@ class Scene {
     (void)params;
     return false;
   }
+  /// The view, deformation scale and field frames of this scene use unless told otherwise.
+  virtual ViewDefaults default_view() const { return {}; }
 };
 
 /// Every scene, in listing order.

@@ -103,6 +103,7 @@ class CantileverScene : public Scene {
   bool SupportsCheckpoints(const ParamSet& p) const override {
     return p.choice("mode") == "dynamic" || StaticsCheckpointable(p);
   }
+  ViewDefaults default_view() const override { return ViewDefaults::SideOfBeamAlongX(); }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), W = p.real("width"), H = p.real("height");
     const Material mat{p.real("E"), p.real("nu"), p.real("rho")};
@@ -161,6 +162,7 @@ class HelixScene : public Scene {
     return p;
   }
   bool SupportsCheckpoints(const ParamSet& p) const override { return StaticsCheckpointable(p); }
+  ViewDefaults default_view() const override { return ViewDefaults::Refit(); }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), s = p.real("side");
     const Material mat{p.real("E"), p.real("nu"), p.real("rho")};
@@ -209,6 +211,7 @@ class PendulumScene : public Scene {
     return p;
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }
+  ViewDefaults default_view() const override { return ViewDefaults::Upright({0, 0, 1}, {0.15f, 1, -0.2f}); }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), s = p.real("side");
     const Material mat{p.real("E"), p.real("nu"), p.real("rho")};

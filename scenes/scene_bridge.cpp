@@ -59,6 +59,7 @@ class SpinUpScene : public Scene {
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
+  ViewDefaults default_view() const override { return ViewDefaults::DownTheSpinAxis(); }
   void Run(const ParamSet& p, Recorder& rec) override {
     SimTK::MultibodySystem system;
     SimTK::SimbodyMatterSubsystem matter(system);
@@ -141,6 +142,7 @@ class FreeSpinScene : public Scene {
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
+  ViewDefaults default_view() const override { return ViewDefaults::DownTheSpinAxis(); }
   void Run(const ParamSet& p, Recorder& rec) override {
     SimTK::MultibodySystem system;
     SimTK::SimbodyMatterSubsystem matter(system);

@@ -65,6 +65,7 @@ class HubDeployScene : public Scene {
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
+  ViewDefaults default_view() const override { return ViewDefaults::DownTheSpinAxis(); }
   void Run(const ParamSet& p, Recorder& rec) override {
     VariableLengthBodySpec spec;
     spec.width = p.real("width");          // along the pin axis Z

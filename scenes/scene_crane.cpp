@@ -78,6 +78,7 @@ class CraneScene : public Scene {
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
+  ViewDefaults default_view() const override { return ViewDefaults::Upright({0, 1, 0}, {0.35f, -0.3f, -1}); }
   void Run(const ParamSet& p, Recorder& rec) override {
     CraneConfig c;
     c.L0 = p.real("L_start");

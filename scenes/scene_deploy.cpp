@@ -100,6 +100,7 @@ class MovingBeamScene : public Scene {
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
+  ViewDefaults default_view() const override { return ViewDefaults::SideOfBeamAlongX(deploy_ ? 40 : 20); }
   void Run(const ParamSet& p, Recorder& rec) override {
     DeployConfig c;
     VariableLengthBodySpec& spec = c.spec;

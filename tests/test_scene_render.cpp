@@ -138,6 +138,64 @@ TEST_F(RenderedCantilever, TipPixelIsTheProjectionOfTheComputedTip) {
   RecordProperty("tip_pixel_error_x", std::to_string(measured_x - expect.x()));
 }
 
+TEST_F(RenderedCantilever, WarpDrawsTheDisplacementScaledAndTheTipWhereTheScaledTipProjects) {
+  // --warp K (ParaView's "warp by vector"): every drawn point at r_ref + K (r - r_ref).
+  constexpr double K = 3;
+  ale::SamplingOptions so;
+  so.face_resolution = 10;
+  std::vector<ale::BodySampling> s{ale::SampleBody(beam.m, 0, so)};
+  double lo, hi;
+  ASSERT_TRUE(ale::scenes::FieldExtent(s, ale::SampleField::kVonMises, &lo, &hi));
+  ale::render::Snapshot snap;
+  snap.show_time = false;
+  ale::scenes::AddToSnapshot(s[0], ale::SampleField::kVonMises, lo, hi, &snap, K);
+  ASSERT_EQ(snap.meshes.size(), 1u);
+  const auto& pos = snap.meshes[0].positions;
+  ASSERT_EQ(pos.size(), s[0].surface.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    const Vec3 want = s[0].surface.reference[i] + K * (s[0].surface.position[i] - s[0].surface.reference[i]);
+    for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(pos[i][k] - want[k]));
+  }
+  EXPECT_LT(worst, 1e-6);  // float rounding of metres
+  // The tip face's centroid, undeformed and deformed (its sampled points): the warped tip lies K
+  // times as far from the undeformed one.
+  Vec3 ref_tip = Vec3::Zero(), cur_tip = Vec3::Zero();
+  int n_tip = 0;
+  for (std::size_t i = 0; i < s[0].surface.size(); ++i)
+    if (s[0].surface.reference[i].x() > beam.L - 1e-9) ref_tip += s[0].surface.reference[i], cur_tip += s[0].surface.position[i], ++n_tip;
+  ASSERT_GT(n_tip, 10);
+  ref_tip /= n_tip;
+  cur_tip /= n_tip;
+  EXPECT_LT((cur_tip - beam.Tip()).norm(), 1e-3);  // the face's mean point is the model's tip
+  const Vec3 warped_tip = ref_tip + K * (cur_tip - ref_tip);
+  ASSERT_LT(warped_tip.z(), -0.2);
+  ViewCamera c = cam;
+  c.eye = F3(warped_tip + Vec3(-0.6, -3.0, 0.15));
+  c.target = F3(warped_tip + Vec3(-0.6, 0.0, 0.15));
+  ale::render::Renderer r(kW, kH, 1);
+  const Image& img = r.Render(snap, c);
+  int xr = -1;
+  for (int x = kW - 1; x >= 0 && xr < 0; --x)
+    for (int y = 0; y < kH; ++y)
+      if (IsBody(img, x, y)) {
+        xr = x;
+        break;
+      }
+  ASSERT_GE(xr, 0) << "nothing rendered";
+  // The warped tip face is tilted K times as much as the true one (0.2 rad): it spans ~4 px in x,
+  // its upper corner rightmost. Its vertical centre is read 8 px in, where the column crosses the
+  // whole side of the beam; the centre line there lies ~0.04 m x 0.2 = 1.7 px above the tip's.
+  int top = kH, bottom = -1;
+  for (int y = 0; y < kH; ++y)
+    if (IsBody(img, xr - 8, y)) top = std::min(top, y), bottom = std::max(bottom, y);
+  const Eigen::Vector2d expect = Pinhole(c, kW, kH, warped_tip);
+  std::printf("warped tip pixel measured (%.2f, %.2f), projected (%.2f, %.2f)\n", xr + 0.5, 0.5 * (top + bottom + 1),
+              expect.x(), expect.y());
+  EXPECT_NEAR(xr + 0.5, expect.x(), 3.0);
+  EXPECT_NEAR(0.5 * (top + bottom + 1), expect.y(), 3.0);
+}
+
 TEST_F(RenderedCantilever, BodyCoversTheProjectedSurface) {
   double lo, hi;
   ale::render::Renderer r(kW, kH);
@@ -357,9 +415,20 @@ TEST(SceneRenderCli, RenderOptionsAreCheckedAndVideoOrNoteIsReported) {
   EXPECT_EQ(Sh(base + " --render --field pressure 2>/dev/null"), 2);
   EXPECT_EQ(Sh(base + " --render --camera orbit 2>/dev/null"), 2);
   EXPECT_EQ(Sh(base + " --render --fps 0 2>/dev/null"), 2);
-  ASSERT_EQ(Sh(base + " --render --fps 1000 --size 64x48 --field displacement --camera follow 2>/dev/null"), 0);
+  EXPECT_EQ(Sh(base + " --render --warp big 2>/dev/null"), 2);
+  EXPECT_EQ(Sh(base + " --render --warp 1e9 2>/dev/null"), 2);
+  EXPECT_EQ(Sh(base + " --render --aa 0 2>/dev/null"), 2);
+  EXPECT_EQ(Sh(base + " --render --aa 17 2>/dev/null"), 2);
+  EXPECT_EQ(Sh(base + " --render --floor maybe 2>/dev/null"), 2);
+  EXPECT_EQ(Sh(base + " --render --range 5,1 2>/dev/null"), 2);
+  EXPECT_EQ(Sh(base + " --render --camera corotating --up 0,0,0 2>/dev/null"), 2);
+  ASSERT_EQ(Sh(base + " --render --fps 1000 --size 64x48 --field displacement --camera follow --warp 25 --aa 2 --floor off "
+                      "--range 0,1e-3 2>/dev/null"),
+            0);
   EXPECT_TRUE(fs::exists(out / "frames" / "frame_00001.png"));
   const auto summary = nlohmann::json::parse(Slurp(out / "summary.json"));
+  EXPECT_EQ(summary["results"]["frames_warp"].get<double>(), 25.0);
+  EXPECT_EQ(summary["results"]["frames_field"].get<std::string>(), "displacement");
   const std::string video = summary["results"]["video"].get<std::string>();
   if (Sh("command -v ffmpeg >/dev/null 2>&1") == 0) {
     EXPECT_TRUE(fs::exists(out / "cantilever.mp4")) << video;
