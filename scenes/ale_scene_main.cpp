@@ -15,6 +15,7 @@
 
 #include "run_output.hpp"
 #include "scene.hpp"
+#include "plot_cli.hpp"
 #include "sweep.hpp"
 
 namespace {
@@ -33,6 +34,7 @@ const char kUsage[] =
     "                 [--camera fit|fixed|follow|refit|corotating] [--eye X,Y,Z] [--target X,Y,Z]\n"
     "                 [--view X,Y,Z] [--up X,Y,Z] [--warp K] [--aa N] [--floor on|off] [--range LO,HI]\n"
     "       ale_scene resume DIR\n"
+    "       ale_scene plot DIR [COLUMN[+COLUMN...]]... [--out PLOTDIR] [--x COLUMN]\n"
     "       ale_scene sweep [SCENE] [--study FILE] [--grid NAME=V1,V2,...] [--random NAME=DIST] ...\n"
     "       ale_scene sweep --resume DIR | --collect DIR      (options: ale_scene sweep --help)\n"
     "       ale_scene --help\n"
@@ -48,6 +50,9 @@ const char kUsage[] =
     "            but `slide`; statics with reuse_tangent = 1 (others: status 2)\n"
     "  sweep     parameter study: one `run` per point of a grid or of random samples, on this machine or as\n"
     "            a Slurm job array; gathers the points' summaries into DIR/sweep.csv and plots\n"
+    "  plot      sensor plots of a run: DIR/history.csv against t (lambda for statics), the events of\n"
+    "            DIR/summary.json marked, one PNG per COLUMN (COLUMN+COLUMN: curves in one plot; none:\n"
+    "            every column, and the energies together) in DIR/plots/ (gnuplot; options: plot --help)\n"
     "\n"
     "options of run:\n"
     "  --set NAME=VALUE  override a parameter (repeatable; the last one of a name wins)\n"
@@ -443,6 +448,7 @@ int Main(int argc, char** argv) {
   if (cmd == "run") return CmdRun(rest, args);
   if (cmd == "resume") return CmdResume(rest, args);
   if (cmd == "sweep") return ale::scenes::sweep::SweepMain(rest, args);
+  if (cmd == "plot") return ale::scenes::PlotMain(rest);
   return UsageError("unknown command '" + cmd + "'");
 }
 
