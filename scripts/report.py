@@ -63,3 +63,20 @@ for name, keys in (("spinup", ("tip_chordwise_min", "tip_chordwise_max", "max_co
     r = d.get("results", {})
     kv = ", ".join(f"{k} = {r[k]:.4g}" for k in keys if k in r)
     print(f"| {name} | {d['status']} | {d['wall_time_s']:.1f} | {d['steps']} | {d['newton_iterations']} | {kv} |")
+
+# The figures of scripts/figures.py (figures/figures.json): each with the line that says what it proves.
+fig_json = os.path.join(out, "figures", "figures.json")
+if os.path.exists(fig_json):
+    with open(fig_json) as f:
+        figs = json.load(f)
+    print("\n## Figures\n")
+    print("Every figure with its data (`figures/NAME.dat`) and gnuplot script (`figures/NAME.gp`); the same in "
+          "[index.html](index.html), with the animations and each run's sensor plots (`<run>/plots/`).\n")
+    for fg in figs.get("figures", []):
+        print(f"### {fg['title']}\n")
+        if fg.get("png"):
+            print(f"![{fg['title']}]({fg['png']})\n")
+        print(f"{fg['proves']}\n")
+        print(f"*Reference:* {fg['reference']}. *Run:* {fg['caption']}.\n")
+    for n in figs.get("notes", []):
+        print(f"- note: {n}")

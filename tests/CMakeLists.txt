@@ -100,3 +100,10 @@ set_tests_properties(CpuCheck.LoadTimeRefusalOfAMissingIsa PROPERTIES LABELS uni
 
 # The Slurm executor of `ale_scene sweep` against a real one-node cluster (label "slurm").
 add_subdirectory(slurm)
+
+# The main job writes its figures, each with the run's own numbers in its data file
+# (tests/main_job/: run_main.sh in its quick mode, about a minute; label "render").
+add_test(NAME MainJob.WritesFiguresHoldingTheRunsNumbers
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/main_job/main_job_figures_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(MainJob.WritesFiguresHoldingTheRunsNumbers PROPERTIES LABELS render SKIP_RETURN_CODE 77
+                     TIMEOUT ${ALE_TEST_TIMEOUT})
