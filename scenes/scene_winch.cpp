@@ -105,6 +105,8 @@ class WinchScene : public Scene {
   }
   bool SupportsCheckpoints(const ParamSet&) const override { return true; }
 
+  /// Upright (gravity along -Y), from the front of the drum (its axis along Z), a little above.
+  ViewDefaults default_view() const override { return ViewDefaults::Upright({0, 1, 0}, {0.35f, -0.3f, -1}); }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L_min = p.real("L_min"), L_max = p.real("L_max"), nominal = p.real("nominal");
     if (L_min >= nominal || nominal >= L_max || L_max - nominal < L_min)
