@@ -744,7 +744,18 @@ def write_index():
         links = ", ".join(f"<a href='{e(d + '/plots/' + p)}'>{e(p[:-4])}</a>" for p in pngs)
         parts.append(f"<li><b>{e(d)}</b>: <a href='{e(d)}/summary.json'>summary.json</a>, "
                      f"<a href='{e(d)}/history.csv'>history.csv</a>{'; plots: ' + links if links else ''}</li>")
-    parts.append("</ul></body></html>")
+    parts.append("</ul>")
+    sweeps = sorted(d for d in os.listdir(OUT) if os.path.isfile(os.path.join(OUT, d, "sweep.csv")))
+    if sweeps:
+        parts.append("<h2>Parameter studies</h2><p><code>ale_scene sweep</code> gathers its points into "
+                     "<code>sweep.csv</code> and plots the chosen outputs:</p><ul>")
+        for d in sweeps:
+            pdir = os.path.join(OUT, d, "plots")
+            pngs = sorted(p for p in os.listdir(pdir) if p.endswith(".png")) if os.path.isdir(pdir) else []
+            links = ", ".join(f"<a href='{e(d + '/plots/' + p)}'>{e(p[:-4])}</a>" for p in pngs)
+            parts.append(f"<li><b>{e(d)}</b>: <a href='{e(d)}/sweep.csv'>sweep.csv</a>{'; plots: ' + links if links else ''}</li>")
+        parts.append("</ul>")
+    parts.append("</body></html>")
     with open(os.path.join(OUT, "index.html"), "w") as f:
         f.write("\n".join(parts) + "\n")
 

@@ -61,7 +61,9 @@ echo "== figures and sensor plots"
 python3 "$ROOT/scripts/figures.py" "$OUT" --bin "$BUILD/bin"
 for d in "$OUT"/*/; do
   d="${d%/}"
-  if [[ -f "$d/history.csv" && -f "$d/summary.json" ]]; then "$BIN" plot "$d" >/dev/null; fi
+  if [[ -f "$d/history.csv" && -f "$d/summary.json" ]]; then
+    "$BIN" plot "$d" >/dev/null || echo "ale_scene plot $d failed (is gnuplot installed?)"
+  fi
 done
 python3 "$ROOT/scripts/report.py" "$OUT" > "$OUT/report.md"
 end=$(date +%s)
