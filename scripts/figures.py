@@ -492,8 +492,9 @@ def period_figure(r, name, t, y, L, cap):
             f"title '√(1−ν²) = {plate:.3f}'", "unset multiplot"]
     proves = (f"Each cycle's period follows the first cantilever frequency of the current length: measured / 2π/ω1(L) = "
               f"{min(ratios):.3f} … {max(ratios):.3f} (mean {mean:.3f}) over {len(rows)} cycles from L = {rows[0][2]:.2f} to "
-              f"{rows[-1][2]:.2f} m; the {r.p('width') / r.p('thickness'):.0f}:1 strip with ν = {nu:g} is stiffer than the "
-              f"beam, between it and a plate strip (√(1−ν²) = {plate:.3f}).")
+              f"{rows[-1][2]:.2f} m. The {r.p('width') / r.p('thickness'):.0f}:1 strip with ν = {nu:g} is stiffer than the "
+              f"beam: a plate strip's period is √(1−ν²) = {plate:.3f} of it (the rest: the axial motion and the "
+              f"length changing within a cycle).")
     png = gnuplot(f"{name}_period", "\n".join(body), cap, size=(1100, 850))
     add(f"{name}_period", png, f"{name.capitalize()}: period of each cycle against 2π/ω1(L)",
         "the time between upward zero crossings of the tip, at the cycle's mid time, and its ratio to the reference",
@@ -697,10 +698,12 @@ def study_figures():
             "set palette defined (0 '#1f77b4', 1 '#2ca02c', 2 '#d62728')",
             f"plot 'study_pendulum.dat' index 0 using 1:3:2 with points pt 7 ps 1.6 lc palette title 'sweep points (colour: damping)', "
             f"{num(z_rigid)} with lines lw 2 dt 2 lc rgb 'black' title 'rigid pendulum (E → ∞): {z_rigid:.3f} m'"]
-    stiff = max(rows)
-    proves = (f"{len(pts)} runs of one study in one command: the tip height approaches the rigid pendulum's {z_rigid:.3f} m "
-              f"as E grows (the stiffest sample, E = {stiff[0]:.3g} Pa, ends {abs(stiff[2] - z_rigid) * 1000:.0f} mm from it; "
-              f"the softest, E = {rows[0][0]:.3g} Pa, {abs(rows[0][2] - z_rigid) * 1000:.0f} mm).")
+    zs = [x[2] for x in rows]
+    dist = sorted(abs(z - z_rigid) for z in zs)
+    proves = (f"{len(pts)} runs of one study in one command (ale_scene sweep): the tip height at t = {t_end:g} s lies between "
+              f"{min(zs):.3f} and {max(zs):.3f} m for E from {rows[0][0]:.3g} to {rows[-1][0]:.3g} Pa, "
+              f"{dist[0] * 1000:.0f} to {dist[-1] * 1000:.0f} mm from the rigid pendulum's {z_rigid:.3f} m (the "
+              f"flexible ones lag or lead it by their bending and damping).")
     png = gnuplot("study_pendulum", "\n".join(body), cap)
     add("study_pendulum", png, "Parameter study: pendulum tip height over random E and damping",
         "final.tip_z of every point of the sweep (sweep.csv) against E, coloured by the damping",
