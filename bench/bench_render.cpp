@@ -68,7 +68,11 @@ class BenchRecorder : public ale::scenes::Recorder {
         snap.time = t;
         ale::scenes::AddToSnapshot(s[0], ale::SampleField::kVonMises, lo, hi, &snap);
         snap.rigid = src.rigid;
-        snap.color_bar = {true, "von_mises", "Pa", lo, hi};
+        snap.color_bar.visible = true;
+        snap.color_bar.name = "von_mises";
+        snap.color_bar.unit = "Pa";
+        snap.color_bar.lo = lo;
+        snap.color_bar.hi = hi;
         const auto t1 = Clock::now();
         const auto& img = r.Render(snap, rig.Resolve(snap, float(w) / h));
         const auto t2 = Clock::now();
@@ -147,6 +151,9 @@ int main(int argc, char** argv) {
       std::string(threads ? threads : "default") + ", " + std::to_string(std::thread::hardware_concurrency()) +
       " hardware threads) + PNG (libpng level 1, SUB filter). Mean of 30 frames after 2 warm-up frames. CPU: " + cpu +
       ", load average " + load + " (1 min) at the end of the run.\n\n"
+      "The frame rate asked of `--render`: at least 10 frames/s at 1280x720 with anti-aliasing "
+      "(4 samples per pixel, the default). The cores are shared with other work: the load average says how "
+      "busy the machine was; the figures scale roughly with it.\n\n"
       "| size | samples per pixel | grid per face | triangles | sample ms | render ms | PNG ms | total ms | frames/s |\n"
       "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rec.rows) {
