@@ -15,6 +15,7 @@
 
 #include "run_output.hpp"
 #include "scene.hpp"
+#include "plot_cli.hpp"
 #include "sweep.hpp"
 
 namespace {
@@ -30,8 +31,10 @@ const char kUsage[] =
     "       ale_scene describe SCENE\n"
     "       ale_scene run SCENE [--set NAME=VALUE]... [--out DIR]\n"
     "                 [--render] [--fps N] [--size WxH] [--field NAME] [--vtk] [--resolution N]\n"
-    "                 [--camera fit|fixed|follow] [--eye X,Y,Z] [--target X,Y,Z] [--view X,Y,Z]\n"
+    "                 [--camera fit|fixed|follow|refit|corotating] [--eye X,Y,Z] [--target X,Y,Z]\n"
+    "                 [--view X,Y,Z] [--up X,Y,Z] [--warp K] [--aa N] [--floor on|off] [--range LO,HI]\n"
     "       ale_scene resume DIR\n"
+    "       ale_scene plot DIR [COLUMN[+COLUMN...]]... [--out PLOTDIR] [--x COLUMN]\n"
     "       ale_scene sweep [SCENE] [--study FILE] [--grid NAME=V1,V2,...] [--random NAME=DIST] ...\n"
     "       ale_scene sweep --resume DIR | --collect DIR      (options: ale_scene sweep --help)\n"
     "       ale_scene --help\n"
@@ -47,6 +50,9 @@ const char kUsage[] =
     "            but `slide`; statics with reuse_tangent = 1 (others: status 2)\n"
     "  sweep     parameter study: one `run` per point of a grid or of random samples, on this machine or as\n"
     "            a Slurm job array; gathers the points' summaries into DIR/sweep.csv and plots\n"
+    "  plot      sensor plots of a run: DIR/history.csv against t (lambda for statics), the events of\n"
+    "            DIR/summary.json marked, one PNG per COLUMN (COLUMN+COLUMN: curves in one plot; none:\n"
+    "            every column, and the energies together) in DIR/plots/ (gnuplot; options: plot --help)\n"
     "\n"
     "options of run:\n"
     "  --set NAME=VALUE  override a parameter (repeatable; the last one of a name wins)\n"
@@ -57,13 +63,24 @@ const char kUsage[] =
     "  --fps N           frames per simulated second (default 25)\n"
     "  --size WxH        image size in pixels (default 1280x720)\n"
     "  --field NAME      colour field: von_mises [Pa] (Cauchy stress), axial_strain [-] (Green E_hh),\n"
-    "                    displacement [m] (default von_mises)\n"
+    "                    displacement [m] (default: the scene's, von_mises for every scene)\n"
+    "  --warp K          draw the displacement from the reference placement times K (deploy/retract: from\n"
+    "                    the undeformed beam at the current flow), like ParaView's warp by vector; the frame\n"
+    "                    says \"displacement x K\" (default: the scene's: 40 deploy, 20 retract, else 1)\n"
+    "  --aa N            anti-aliasing, N samples per pixel (multisampling; default 4, 1 = off)\n"
+    "  --floor on|off    a floor grid under the bodies with a scale bar of one grid spacing (default on)\n"
+    "  --range LO,HI     fixed colour range [SI unit of the field]; default: robust (0.2 % and 99.8 %\n"
+    "                    quantiles; from 0 for von_mises and displacement), rounded to nice ends, growing\n"
     "  --resolution N    sampling grid per element face, N x N (default 10)\n"
     "  --vtk             ParaView output at the same rate: DIR/vtk/SCENE_%05d.vtu (linear hexahedra,\n"
     "                    4 x 4 x 4 per element; reference, displacement and the fields) and DIR/SCENE.pvd\n"
-    "  --camera PRESET   fit (default: everything in view, zooms out only), fixed (--eye, --target),\n"
-    "                    follow (tracks the scene's focus point, e.g. the beam tip)\n"
-    "  --eye X,Y,Z, --target X,Y,Z   fixed camera [m];  --view X,Y,Z   view direction of fit/follow\n"
+    "  --camera PRESET   fit (everything shown so far in view: follows a growing body, zooms out only),\n"
+    "                    fixed (--eye, --target), follow (tracks the scene's focus point, e.g. the beam tip),\n"
+    "                    refit (fits each frame anew: a sequence of load steps), corotating (turns with the\n"
+    "                    bodies' rigid rotation, e.g. a spinning hub's). Default: the scene's view (fit; helix\n"
+    "                    refit; the hub scenes corotating, down the spin axis)\n"
+    "  --eye X,Y,Z, --target X,Y,Z   fixed camera [m];  --view X,Y,Z   view direction of the other presets;\n"
+    "  --up X,Y,Z        the camera's up direction (default: the scene's)\n"
     "  Without --render and --vtk nothing is sampled or rendered (no GL context is made).\n"
     "\n"
     "SIGINT/SIGTERM stop the scene at its next step (status \"interrupted\"; resumable scenes also write\n"
@@ -120,7 +137,8 @@ Scene* FindScene(const std::vector<std::unique_ptr<Scene>>& scenes, const std::s
 
 bool IsRenderOption(const std::string& a) {
   const std::string name = a.substr(0, a.find('='));
-  for (const char* o : {"--fps", "--size", "--field", "--resolution", "--camera", "--eye", "--target", "--view"})
+  for (const char* o : {"--fps", "--size", "--field", "--resolution", "--camera", "--eye", "--target", "--view", "--up",
+                        "--warp", "--aa", "--floor", "--range"})
     if (name == o) return true;
   return false;
 }
@@ -140,12 +158,27 @@ std::string ApplyRenderOption(const std::string& name, const std::string& v, Ren
       return "--size expects WxH (e.g. 1280x720), got '" + v + "'";
   } else if (name == "--field") {
     o->field = v;
+    o->field_set = true;
+  } else if (name == "--warp") {
+    if (std::sscanf(v.c_str(), "%lf%c", &o->warp, &tail) != 1) return "--warp expects a number K (displacement x K), got '" + v + "'";
+    o->warp_set = true;
+  } else if (name == "--aa") {
+    if (std::sscanf(v.c_str(), "%d%c", &o->samples, &tail) != 1)
+      return "--aa expects an integer (samples per pixel, 1 = off), got '" + v + "'";
+  } else if (name == "--floor") {
+    if (v != "on" && v != "off") return "--floor expects on or off, got '" + v + "'";
+    o->floor = v == "on";
+  } else if (name == "--range") {
+    if (std::sscanf(v.c_str(), "%lf,%lf%c", &o->range_lo, &o->range_hi, &tail) != 2)
+      return "--range expects LO,HI (colour range in the field's SI unit), got '" + v + "'";
+    o->range_set = true;
   } else if (name == "--resolution") {
     if (std::sscanf(v.c_str(), "%d%c", &o->face_resolution, &tail) != 1)
       return "--resolution expects an integer, got '" + v + "'";
   } else if (name == "--camera") {
     try {
       o->camera.preset = ale::render::ParseCameraPreset(v);
+      o->camera_set = true;
     } catch (const std::exception& e) {
       return std::string("--camera: ") + e.what();
     }
@@ -157,6 +190,12 @@ std::string ApplyRenderOption(const std::string& name, const std::string& v, Ren
     if (name == "--view") {
       if (x[0] == 0 && x[1] == 0 && x[2] == 0) return "--view 0,0,0: the view direction must not be zero";
       o->camera.direction = x;
+      o->view_set = true;
+    }
+    if (name == "--up") {
+      if (x[0] == 0 && x[1] == 0 && x[2] == 0) return "--up 0,0,0: the camera's up direction must not be zero";
+      o->camera.up = x;
+      o->up_set = true;
     }
   }
   return "";
@@ -413,6 +452,7 @@ int Main(int argc, char** argv) {
   if (cmd == "run") return CmdRun(rest, args);
   if (cmd == "resume") return CmdResume(rest, args);
   if (cmd == "sweep") return ale::scenes::sweep::SweepMain(rest, args);
+  if (cmd == "plot") return ale::scenes::PlotMain(rest);
   return UsageError("unknown command '" + cmd + "'");
 }
 
