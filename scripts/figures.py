@@ -492,9 +492,12 @@ def period_figure(r, name, t, y, L, cap):
             f"title '√(1−ν²) = {plate:.3f}'", "unset multiplot"]
     proves = (f"Each cycle's period follows the first cantilever frequency of the current length: measured / 2π/ω1(L) = "
               f"{min(ratios):.3f} … {max(ratios):.3f} (mean {mean:.3f}) over {len(rows)} cycles from L = {rows[0][2]:.2f} to "
-              f"{rows[-1][2]:.2f} m. The {r.p('width') / r.p('thickness'):.0f}:1 strip with ν = {nu:g} is stiffer than the "
-              f"beam: a plate strip's period is √(1−ν²) = {plate:.3f} of it (the rest: the axial motion and the "
-              f"length changing within a cycle).")
+              f"{rows[-1][2]:.2f} m. " +
+              (f"The mean is the beam's to {100 * abs(mean - 1):.1f} %; the spread is that of reading periods off a "
+               f"beam whose length changes within a cycle." if abs(mean - 1) < 0.005 else
+               f"The {r.p('width') / r.p('thickness'):.0f}:1 strip with ν = {nu:g} is stiffer than the beam "
+               f"(a plate strip's period would be √(1−ν²) = {plate:.3f} of it; locking = "
+               f"{r.summary['parameters'].get('locking', 'none')})."))
     png = gnuplot(f"{name}_period", "\n".join(body), cap, size=(1100, 850))
     add(f"{name}_period", png, f"{name.capitalize()}: period of each cycle against 2π/ω1(L)",
         "the time between upward zero crossings of the tip, at the cycle's mid time, and its ratio to the reference",
