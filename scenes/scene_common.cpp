@@ -129,6 +129,14 @@ ParamSpec ThreadsParam() {
                   64);
 }
 
+void CheckPolicyParams(double L_min, double nominal, double L_max) {
+  if (L_min >= nominal || nominal >= L_max || L_max - nominal < L_min)
+    throw ParameterError("parameters 'L_min', 'nominal', 'L_max' = " + FormatReal(L_min) + ", " + FormatReal(nominal) +
+                         ", " + FormatReal(L_max) +
+                         " must satisfy L_min < nominal < L_max and L_max - nominal >= L_min (else a split is "
+                         "undone by a merge at once) [m]");
+}
+
 int ThreadsFrom(const ParamSet& p) {
   for (const auto& [name, value] : p.resolved())
     if (name == "threads") return p.integer("threads");

@@ -40,6 +40,10 @@ ElementOptions ElementOptionsFrom(const ParamSet& p);
 NewtonOptions NewtonOptionsFrom(const ParamSet& p);
 /// The `threads` parameter, or 1 for a scene that does not declare it.
 int ThreadsFrom(const ParamSet& p);
+/// The boundary-element policy parameters 'L_min', 'nominal', 'L_max' [m] of a variable-length
+/// scene; throws ParameterError naming them unless L_min < nominal < L_max and L_max − nominal ≥
+/// L_min (else a split is undone by a merge at once).
+void CheckPolicyParams(double L_min, double nominal, double L_max);
 
 /// Placement of a beam along +X with its width along Y and height along Z, root at the origin.
 Placement BeamAlongX();

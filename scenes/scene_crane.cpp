@@ -88,11 +88,7 @@ class CraneScene : public Scene {
     c.boom_length = p.real("boom_length");
     c.boom_height = p.real("boom_height");
     const double L_min = p.real("L_min"), L_max = p.real("L_max"), nominal = p.real("nominal");
-    if (L_min >= nominal || nominal >= L_max || L_max - nominal < L_min)
-      throw ParameterError("parameters 'L_min', 'nominal', 'L_max' = " + FormatReal(L_min) + ", " + FormatReal(nominal) +
-                           ", " + FormatReal(L_max) +
-                           " must satisfy L_min < nominal < L_max and L_max - nominal >= L_min (else a split is "
-                           "undone by a merge at once) [m]");
+    CheckPolicyParams(L_min, nominal, L_max);
     const int n0 = p.integer("elements");
     const double l0 = c.L0 / n0;
     // Hoisting merges the boundary element into its neighbour, which must then not exceed L_max.

@@ -128,12 +128,7 @@ class MovingBeamScene : public Scene {
     if (L0 > L_total)
       throw ParameterError("parameter 'L_start' = " + FormatReal(L0) + " exceeds 'L_total' = " + FormatReal(L_total) +
                            " [m]");
-    if (L_min >= nominal || nominal >= L_max || L_max - nominal < L_min) {
-      throw ParameterError("parameters 'L_min', 'nominal', 'L_max' = " + FormatReal(L_min) + ", " +
-                           FormatReal(nominal) + ", " + FormatReal(L_max) +
-                           " must satisfy L_min < nominal < L_max and L_max - nominal >= L_min (else a split is "
-                           "undone by a merge at once)");
-    }
+    CheckPolicyParams(L_min, nominal, L_max);
     const int n0 = p.integer("elements");
     spec.elements = n0;
     {

@@ -110,11 +110,7 @@ class WinchScene : public Scene {
   ViewDefaults default_view() const override { return ViewDefaults::Upright({0, 1, 0}, {0.35f, -0.3f, -1}); }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L_min = p.real("L_min"), L_max = p.real("L_max"), nominal = p.real("nominal");
-    if (L_min >= nominal || nominal >= L_max || L_max - nominal < L_min)
-      throw ParameterError("parameters 'L_min', 'nominal', 'L_max' = " + FormatReal(L_min) + ", " + FormatReal(nominal) +
-                           ", " + FormatReal(L_max) +
-                           " must satisfy L_min < nominal < L_max and L_max - nominal >= L_min (else a split is "
-                           "undone by a merge at once) [m]");
+    CheckPolicyParams(L_min, nominal, L_max);
     const double L0 = p.real("L_start"), L_total = p.real("L_total");
     const int n0 = p.integer("elements");
     if (L0 > L_total)
