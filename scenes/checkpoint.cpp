@@ -199,9 +199,12 @@ void WriteStatics(Writer& w, const Checkpoint& c) {
   w.Pod(p.lambda), w.Pod(p.increment), w.Pod(p.last_step);
   w.Pod<std::int64_t>(p.steps), w.Pod<std::int64_t>(p.newton_iterations), w.Pod<std::int64_t>(p.cuts);
   w.Vec(p.mu), w.Vec(p.q_prev), w.Vec(p.mu_prev);
+  // version 4: the polynomial predictor's earlier states
+  w.Vec(p.history_lambda);
+  for (size_t i = 0; i < p.history_lambda.size(); ++i) w.Vec(p.history_q[i]), w.Vec(p.history_mu[i]);
 }
 
-void ReadStatics(Reader& r, Checkpoint* c) {
+void ReadStatics(Reader& r, Checkpoint* c, std::uint32_t version) {
   c->has_statics = r.Pod<std::uint8_t>() != 0;
   if (!c->has_statics) return;
   StaticProgress& p = c->statics;
@@ -210,6 +213,13 @@ void ReadStatics(Reader& r, Checkpoint* c) {
   p.newton_iterations = r.Pod<std::int64_t>();
   p.cuts = static_cast<int>(r.Pod<std::int64_t>());
   p.mu = r.Vec(), p.q_prev = r.Vec(), p.mu_prev = r.Vec();
+  if (version >= 4) {
+    p.history_lambda = r.Reals();
+    for (size_t i = 0; i < p.history_lambda.size(); ++i) {
+      p.history_q.push_back(r.Vec());
+      p.history_mu.push_back(r.Vec());
+    }
+  }
 }
 
 }  // namespace
@@ -325,7 +335,7 @@ Checkpoint ReadCheckpoint(const std::string& path) {
   }
   if (version >= 3) {
     ReadStepper(r, &c);
-    ReadStatics(r, &c);
+    ReadStatics(r, &c, version);
   }
   for (std::size_t i = 0, n = r.Count(8); i < n; ++i) c.columns.push_back(r.Str());
   c.rows = r.Pod<std::int64_t>(), c.history_bytes = r.Pod<std::int64_t>();

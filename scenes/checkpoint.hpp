@@ -15,7 +15,9 @@
 // discrete variables, the flexible model's state, every variable-length body's layers and events,
 // the rigid unknowns, the couplings' attachment geometry, the coupled integrator's history) and
 // the statics block (ale::StaticProgress: load factor, next increment, the secant predictor's
-// previous state, multipliers); version 1 and 2 files are read as having neither.
+// previous state, multipliers); version 1 and 2 files are read as having neither. Version 4
+// appends to the statics block the polynomial predictor's earlier states (StaticProgress::
+// history_*); version 3 files are read as having none (a secant stepping).
 // written to DIR/checkpoint.bin.tmp, fsync'ed, then renamed over DIR/checkpoint.bin, so a reader
 // sees the previous checkpoint or the new one, never a torn file.
 #pragma once
@@ -46,7 +48,7 @@ class CheckpointError : public std::runtime_error {
 };
 
 struct Checkpoint {
-  static constexpr std::uint32_t kVersion = 3;
+  static constexpr std::uint32_t kVersion = 4;
 
   // ---- the scene (filled by the scene) ----
   std::string scene;

@@ -94,6 +94,16 @@ ParamSpec AdaptiveParam() {
   s.type = ParamSpec::Type::kBool;
   return s;
 }
+std::vector<ParamSpec> ContinuationParams(int predictor_order, const std::string& loosening) {
+  return {IntParam("predictor_order", predictor_order,
+                   "predictor of a load increment: 1 extrapolates the last increment (secant), 2-4 a polynomial through "
+                   "that many + 1 converged states",
+                   1, 4),
+          RealParam("intermediate_loosening", loosening, "-",
+                    "the increments between history rows stop at Newton tolerances times this (1: every increment "
+                    "fully converged); the rows and the end are converged fully",
+                    1.0, 1e6)};
+}
 ParamSpec OutputEveryParam(int def) {
   return IntParam("output_every", def, "write a history row every this many steps (and at the end)", 1, 100000000);
 }
@@ -212,6 +222,9 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
   so.load_steps = p.integer("load_steps");
   so.adaptive = p.boolean("adaptive");
   so.newton = NewtonOptionsFrom(p);
+  so.predictor_order = p.integer("predictor_order");
+  so.intermediate_loosening = p.real("intermediate_loosening");
+  so.station_every = p.integer("output_every");  // the rows are converged fully
   m.SetThreads(ThreadsFrom(p));
   // Checkpoints after converged increments (checkpoint_every in units of λ); only full Newton
   // repeats itself from one: modified Newton keeps a factorisation across increments.

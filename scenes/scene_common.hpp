@@ -25,6 +25,9 @@ ParamSpec TEndParam(const std::string& def);
 ParamSpec RhoInfParam(const std::string& def);
 ParamSpec LoadStepsParam(int def);
 ParamSpec AdaptiveParam();
+/// Statics continuation: predictor order (1 = secant) and the tolerance factor of the increments
+/// between output rows (StaticOptions::predictor_order, intermediate_loosening).
+std::vector<ParamSpec> ContinuationParams(int predictor_order, const std::string& loosening);
 ParamSpec OutputEveryParam(int def);
 ParamSpec ReuseTangentParam(int def = 1);
 /// `tangent`: standard | mixed (mixed-stress Newton, NewtonOptions::mixed_tangent).

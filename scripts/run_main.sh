@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Main job: installs what is missing, builds, and runs the flagship scenes of the paper:
-#   helix    (seed example 4.1, 100 elements, 1000 load steps) -> results/helix/
+#   helix    (seed example 4.1, 100 elements, 200 load steps) -> results/helix/
 #            (rendered at lambda = 0, 0.25, ..., 1: the shapes of the paper's Fig. 4)
 #   pendulum (seed example 4.2, 1, 2, 4, 8 elements)           -> results/pendulum_<n>/
 #   deploy, retract (seed example 4.3, boundary elements)       -> results/deploy/, results/retract/
@@ -31,7 +31,7 @@ mkdir -p "$OUT"
 # Quick mode: short versions of each run (same scenes, same outputs).
 quick() { if [[ "${ALE_MAIN_QUICK:-0}" == 1 ]]; then echo "$@"; fi; }
 start=$(date +%s)
-echo "== helix (seed 4.1): 100 elements, 1000 load steps (about a minute)"
+echo "== helix (seed 4.1): 100 elements, 200 load steps (about half a minute)"
 "$BIN" run helix $(quick --set elements=20 --set load_steps=40 --set output_every=1) \
   --render --fps 4 --size 1280x720 --out "$OUT/helix"
 for n in 1 2 4 8; do

@@ -439,7 +439,7 @@ TEST_F(HelixStress, ReachesFullLoad) {
   SceneRun r[2];
   const char* tangents[2] = {"mixed", "standard"};
   for (int k = 0; k < 2; ++k) {
-    r[k] = RunInProcess("helix", {{"tangent", tangents[k]}}, tangents[k]);
+    r[k] = RunInProcess("helix", {{"tangent", tangents[k]}, {"load_steps", "1000"}, {"output_every", "10"}}, tangents[k]);
     ASSERT_EQ(r[k].outcome.status, "ok") << r[k].outcome.message;
     const json& fin = r[k].summary["final"];
     const double tw = TipTorsionOverPi(r[k]);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ale/constraints.hpp"
+#include "ale/errors.hpp"
 #include "ale/loads.hpp"
 #include "ale/model.hpp"
 #include "ale/static_solver.hpp"
@@ -394,4 +395,127 @@ TEST(Statics, MixedStressNewtonReachesTheSameEquilibriumInFewerIterations) {
   EXPECT_LT((mixed.q - standard.q).lpNorm<Eigen::Infinity>(), 1e-8 * kL);
   EXPECT_LT((modified.q - standard.q).lpNorm<Eigen::Infinity>(), 1e-8 * kL);
   EXPECT_LT(mixed.r.newton_iterations, standard.r.newton_iterations);
+}
+
+namespace {
+
+// r(q) = q + q³ − g(λ) per unknown, with g chosen so that the equilibrium path is the
+// polynomial q_i(λ) = s_i (λ + λ²): a nonlinear system whose path a predictor of order ≥ 2
+// extrapolates exactly (to round-off), while the secant does not.
+class PolynomialPath : public ale::DaeSystem {
+ public:
+  explicit PolynomialPath(int n) : q_(Eigen::VectorXd::Zero(n)), s_(Eigen::VectorXd::LinSpaced(n, 1.0, 2.0)) {}
+  int num_unknowns() const override { return static_cast<int>(q_.size()); }
+  int num_multipliers() const override { return 0; }
+  void Evaluate(double, const Eigen::VectorXd& q, const Eigen::VectorXd&, const Eigen::VectorXd&,
+                const Eigen::VectorXd&, double, double, double cK, Eigen::VectorXd* r, Eigen::VectorXd* phi,
+                ale::SparseMatrix* A, double* scale) override {
+    const Eigen::VectorXd p = s_ * (lambda_ + lambda_ * lambda_);
+    const Eigen::VectorXd g = p + p.cwiseProduct(p).cwiseProduct(p);
+    *r = q + q.cwiseProduct(q).cwiseProduct(q) - g;
+    phi->resize(0);
+    if (A) {
+      A->resize(q.size(), q.size());
+      std::vector<Eigen::Triplet<double>> t;
+      for (int i = 0; i < q.size(); ++i) t.emplace_back(i, i, cK * (1.0 + 3.0 * q[i] * q[i]));
+      A->setFromTriplets(t.begin(), t.end());
+    }
+    if (scale) *scale = g.norm() + 1.0;
+  }
+  int pattern_version() const override { return 0; }
+  void GetState(Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const override {
+    *q = q_;
+    *v = Eigen::VectorXd::Zero(q_.size());
+    *a = *v;
+  }
+  void SetState(double, const Eigen::VectorXd& q, const Eigen::VectorXd&, const Eigen::VectorXd&) override { q_ = q; }
+  void SetLoadFactor(double f) override { lambda_ = f; }
+  Eigen::VectorXd Exact(double l) const { return s_ * (l + l * l); }
+
+ private:
+  Eigen::VectorXd q_, s_;
+  double lambda_ = 0.0;
+};
+
+}  // namespace
+
+TEST(Statics, PolynomialPredictorExtrapolatesAPolynomialPathExactly) {
+  // From the third increment on, the quadratic and cubic predictors land on the equilibrium
+  // (Newton accepts the predicted state without an iteration); the secant needs iterations at
+  // every increment. All reach the same equilibrium at λ = 1.
+  for (int order : {1, 2, 3}) {
+    PolynomialPath sys(5);
+    StaticOptions so;
+    so.load_steps = 8;
+    so.predictor_order = order;
+    std::vector<int> its;
+    so.on_step = [&](double, int it) { its.push_back(it); };
+    const StaticResult r = SolveStatic(sys, so);
+    ASSERT_TRUE(r.converged) << r.message;
+    Eigen::VectorXd q, v, a;
+    sys.GetState(&q, &v, &a);
+    std::printf("  predictor order %d: iterations per increment", order);
+    for (int it : its) std::printf(" %d", it);
+    std::printf("; |q - exact| %.1e\n", (q - sys.Exact(1.0)).lpNorm<Eigen::Infinity>());
+    EXPECT_LT((q - sys.Exact(1.0)).lpNorm<Eigen::Infinity>(), 1e-9);
+    ASSERT_EQ(its.size(), 8u);
+    for (size_t k = 2; k < its.size(); ++k) {
+      if (order == 1) EXPECT_GE(its[k], 1) << k;
+      else EXPECT_EQ(its[k], 0) << k;
+    }
+  }
+}
+
+TEST(Statics, LooserIntermediateIncrementsReachTheSameStations) {
+  // The full circle of the mixed-tangent test, 16 increments: with the tolerances of every
+  // other increment loosened 1e4-fold (a station every 2nd increment), the states at the
+  // stations equal those of the fully converged stepping to the Newton tolerance, and the
+  // stepping takes no more iterations. Order 3 predictor in both.
+  const double M = 2 * M_PI * kE * kI / kL;
+  std::vector<Eigen::VectorXd> at_station[2];
+  long iterations[2] = {0, 0};
+  for (int loose = 0; loose < 2; ++loose) {
+    auto m = MakeBeam(8);
+    FreeRootAxialSlopes(m.get());
+    auto plate = ale::RigidPlate::Attach(m.get(), 0, m->mesh(0).num_layers() - 1);
+    m->AddLoad(std::make_unique<ale::PlateMoment>(plate->directors_index(), Vec3(0, M, 0)));
+    m->AddConstraint(std::move(plate));
+    m->Finalize();
+    StaticOptions so;
+    so.load_steps = 16;
+    so.newton.mixed_tangent = true;
+    so.predictor_order = 3;
+    so.station_every = 2;
+    so.intermediate_loosening = loose ? 1e4 : 1.0;
+    int count = 0;
+    so.on_step = [&](double, int) {
+      if (++count % 2 == 0) at_station[loose].push_back(m->q());
+    };
+    const StaticResult r = SolveStatic(*m, so);
+    ASSERT_TRUE(r.converged) << r.message;
+    iterations[loose] = r.newton_iterations;
+  }
+  ASSERT_EQ(at_station[0].size(), at_station[1].size());
+  double worst = 0.0;
+  for (size_t k = 0; k < at_station[0].size(); ++k)
+    worst = std::max(worst, (at_station[0][k] - at_station[1][k]).lpNorm<Eigen::Infinity>());
+  std::printf("full circle, 16 increments: %ld iterations converging all, %ld with looser intermediate ones; "
+              "stations differ by %.1e m\n", iterations[0], iterations[1], worst);
+  EXPECT_LT(worst, 1e-8 * kL);
+  EXPECT_LE(iterations[1], iterations[0]);
+}
+
+TEST(Statics, ContinuationOptionsAreValidated) {
+  PolynomialPath sys(2);
+  StaticOptions so;
+  so.predictor_order = 5;
+  EXPECT_THROW(SolveStatic(sys, so), ale::InvalidArgument);
+  so.predictor_order = 0;
+  EXPECT_THROW(SolveStatic(sys, so), ale::InvalidArgument);
+  so.predictor_order = 2;
+  so.intermediate_loosening = 0.5;
+  EXPECT_THROW(SolveStatic(sys, so), ale::InvalidArgument);
+  so.intermediate_loosening = 10;
+  so.station_every = 0;
+  EXPECT_THROW(SolveStatic(sys, so), ale::InvalidArgument);
 }

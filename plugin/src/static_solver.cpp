@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <vector>
 
 #include "ale/errors.hpp"
 
@@ -17,7 +18,16 @@ void StaticOptions::Validate() const {
   ThrowIfNotPositive("ale::StaticOptions", "max_increment", max_increment);
   ThrowIfNot(target_iterations >= 1, "ale::StaticOptions", "target_iterations", target_iterations, "must be >= 1");
   ThrowIfNot(max_cuts >= 0, "ale::StaticOptions", "max_cuts", max_cuts, "must be >= 0");
+  ThrowIfNot(predictor_order >= 1 && predictor_order <= 4, "ale::StaticOptions", "predictor_order", predictor_order,
+             "must be in 1..4");
+  ThrowIfNot(intermediate_loosening >= 1.0 && intermediate_loosening <= 1e6, "ale::StaticOptions",
+             "intermediate_loosening", intermediate_loosening, "must be in [1, 1e6]");
+  ThrowIfNot(station_every >= 1, "ale::StaticOptions", "station_every", station_every, "must be >= 1");
   newton.Validate();
+}
+
+bool StaticOptions::IsStation(long increment, double lambda) const {
+  return intermediate_loosening == 1.0 || increment % station_every == 0 || lambda >= 1.0 - 1e-14;
 }
 
 namespace {
@@ -163,6 +173,8 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
   int consecutive_cuts = 0;
   Eigen::VectorXd q_prev = q, mu_prev = mu;
   double last_step = 0.0;
+  std::vector<double> hist_l;  // converged states before the current one, oldest first (polynomial predictor)
+  std::vector<Eigen::VectorXd> hist_q, hist_m;
   if (const StaticProgress* r = opt.resume) {
     const char* w = "ale::SolveStatic";
     const std::string un = "must equal the unknowns, " + std::to_string(q.size());
@@ -178,6 +190,28 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
     mu = r->mu;
     q_prev = r->q_prev;
     mu_prev = r->mu_prev;
+    ThrowIfNot(r->history_q.size() == r->history_lambda.size() && r->history_mu.size() == r->history_lambda.size(), w,
+               "resume->history_q size", static_cast<double>(r->history_q.size()),
+               "must equal the sizes of history_lambda and history_mu");
+    for (size_t i = 0; i < r->history_q.size(); ++i) {
+      ThrowIfNot(r->history_q[i].size() == q.size(), w, "resume->history_q[i] size",
+                 static_cast<double>(r->history_q[i].size()), un.c_str());
+      ThrowIfNot(r->history_mu[i].size() == mu.size(), w, "resume->history_mu[i] size",
+                 static_cast<double>(r->history_mu[i].size()), mn.c_str());
+    }
+    hist_l = r->history_lambda;
+    hist_q = r->history_q;
+    hist_m = r->history_mu;
+    if (opt.predictor_order > 1 && hist_l.empty() && r->steps > 0) {  // a progress of the secant stepping
+      hist_l.push_back(r->lambda - r->last_step);
+      hist_q.push_back(r->q_prev);
+      hist_m.push_back(r->mu_prev);
+    }
+    while (static_cast<int>(hist_l.size()) > (opt.predictor_order > 1 ? opt.predictor_order : 0)) {
+      hist_l.erase(hist_l.begin());
+      hist_q.erase(hist_q.begin());
+      hist_m.erase(hist_m.begin());
+    }
     res.steps = r->steps;
     res.newton_iterations = r->newton_iterations;
     res.cuts = r->cuts;
@@ -195,21 +229,43 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
     }
     sys.SetLoadFactor(lambda + step);
     std::string why;
-    // Secant predictor along the load path (extrapolating the last converged increment) —
-    // on smooth paths it saves most of the iterations of a slender beam's large rotations.
+    // Predictor along the load path: the secant (extrapolating the last converged increment)
+    // or a polynomial through more converged states — on smooth paths it saves most of the
+    // iterations of a slender beam's large rotations.
     Eigen::VectorXd qt = q, mt = mu, predicted;
-    if (res.steps > 0 && last_step > 0.0) {
+    const int k = std::min<int>(opt.predictor_order, static_cast<int>(hist_l.size()));
+    if (k >= 2) {
+      std::vector<double> x(k + 1);  // x[0]: the current state, x[i]: hist[size − i]
+      x[0] = lambda;
+      for (int i = 1; i <= k; ++i) x[i] = hist_l[hist_l.size() - i];
+      const double target = lambda + step;
+      qt.setZero();
+      mt.setZero();
+      for (int i = 0; i <= k; ++i) {
+        double w = 1.0;
+        for (int j = 0; j <= k; ++j)
+          if (j != i) w *= (target - x[j]) / (x[i] - x[j]);
+        qt += w * (i == 0 ? q : hist_q[hist_q.size() - i]);
+        mt += w * (i == 0 ? mu : hist_m[hist_m.size() - i]);
+      }
+      predicted = qt - q;
+    } else if (res.steps > 0 && last_step > 0.0) {
       const double w = step / last_step;
       predicted = w * (q - q_prev);
       qt += predicted;
       mt += w * (mu - mu_prev);
     }
-    int iters = NewtonAt(sys, kkt, opt.newton, A, tangent, predicted.size() ? &predicted : nullptr, &qt, &mt, &why);
+    NewtonOptions nopt = opt.newton;
+    if (!opt.IsStation(res.steps + 1, lambda + step)) {
+      nopt.residual_tol *= opt.intermediate_loosening;
+      nopt.increment_tol *= opt.intermediate_loosening;
+    }
+    int iters = NewtonAt(sys, kkt, nopt, A, tangent, predicted.size() ? &predicted : nullptr, &qt, &mt, &why);
     if (iters < 0 && res.steps > 0) {  // retry from the last converged state without the predictor
       res.newton_iterations += opt.newton.max_iterations;
       qt = q;
       mt = mu;
-      iters = NewtonAt(sys, kkt, opt.newton, A, tangent, nullptr, &qt, &mt, &why);
+      iters = NewtonAt(sys, kkt, nopt, A, tangent, nullptr, &qt, &mt, &why);
     }
     if (iters < 0) {
       res.newton_iterations += opt.newton.max_iterations;
@@ -228,6 +284,16 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
       continue;
     }
     consecutive_cuts = 0;
+    if (opt.predictor_order > 1) {
+      hist_l.push_back(lambda);
+      hist_q.push_back(q);
+      hist_m.push_back(mu);
+      if (static_cast<int>(hist_l.size()) > opt.predictor_order) {
+        hist_l.erase(hist_l.begin());
+        hist_q.erase(hist_q.begin());
+        hist_m.erase(hist_m.begin());
+      }
+    }
     q_prev = q;
     mu_prev = mu;
     last_step = step;
@@ -262,6 +328,9 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
       p.mu = mu;
       p.q_prev = q_prev;
       p.mu_prev = mu_prev;
+      p.history_lambda = hist_l;
+      p.history_q = hist_q;
+      p.history_mu = hist_m;
       opt.on_progress(p);
     }
   }

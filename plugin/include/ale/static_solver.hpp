@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "ale/dae_system.hpp"
 #include "ale/newton.hpp"
@@ -20,6 +21,10 @@ struct StaticProgress {
   int cuts = 0;
   Eigen::VectorXd mu;              ///< multipliers of the converged state
   Eigen::VectorXd q_prev, mu_prev;  ///< the converged state before it (secant predictor)
+  /// Earlier converged states for the polynomial predictor (StaticOptions::predictor_order),
+  /// oldest first, the most recent (q_prev) last; empty for the secant predictor.
+  std::vector<double> history_lambda;
+  std::vector<Eigen::VectorXd> history_q, history_mu;
 };
 
 struct StaticOptions {
@@ -29,6 +34,19 @@ struct StaticOptions {
   double max_increment = 0.25;
   int target_iterations = 8;  ///< adaptive: grow the increment after steps needing at most this many iterations
   int max_cuts = 40;          ///< halvings of a failing increment before giving up
+  /// Predictor of an increment: 1 extrapolates the last two converged states linearly (secant);
+  /// p = 2 … 4 the Lagrange polynomial through the last p + 1 (fewer at the start of the path).
+  int predictor_order = 1;
+  /// Stations: every `station_every`-th converged increment (counted from λ = 0, as on_step
+  /// sees them; a scene writes its output there) and the one reaching λ = 1 converge to
+  /// newton's tolerances. The increments between, stepping stones of the path, stop at residual
+  /// and increment tolerances multiplied by this factor. The states at the stations are the same
+  /// to newton's tolerances (an equilibrium at λ does not depend on how λ was reached; the looser
+  /// stones only change the predictors); 1 converges every increment fully.
+  double intermediate_loosening = 1.0;
+  int station_every = 1;
+  /// True if the `increment`-th converged increment (1-based), ending at `lambda`, is a station.
+  bool IsStation(long increment, double lambda) const;
   NewtonOptions newton;
   /// Called after every converged increment with the load factor reached and Newton iterations.
   std::function<void(double lambda, int iterations)> on_step;
