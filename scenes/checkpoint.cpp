@@ -248,6 +248,9 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
   for (const auto& [k, v] : c.values) w.Str(k), w.Pod(v);
   WriteStepper(w, c);
   WriteStatics(w, c);
+  // version 4: the kept matrices' back-off (plug-in integrator, bridge stepper)
+  w.Pod<std::int32_t>(c.ga_backoff_steps), w.Pod<std::int32_t>(c.ga_backoff_length);
+  w.Pod<std::int32_t>(c.stepper.tangent.backoff_steps), w.Pod<std::int32_t>(c.stepper.tangent.backoff_length);
   w.Pod<std::uint64_t>(c.columns.size());
   for (const auto& s : c.columns) w.Str(s);
   w.Pod<std::int64_t>(c.rows), w.Pod<std::int64_t>(c.history_bytes);
@@ -337,6 +340,10 @@ Checkpoint ReadCheckpoint(const std::string& path) {
     ReadStepper(r, &c);
     ReadStatics(r, &c, version);
   }
+  if (version >= 4) {
+    c.ga_backoff_steps = r.Pod<std::int32_t>(), c.ga_backoff_length = r.Pod<std::int32_t>();
+    c.stepper.tangent.backoff_steps = r.Pod<std::int32_t>(), c.stepper.tangent.backoff_length = r.Pod<std::int32_t>();
+  }
   for (std::size_t i = 0, n = r.Count(8); i < n; ++i) c.columns.push_back(r.Str());
   c.rows = r.Pod<std::int64_t>(), c.history_bytes = r.Pod<std::int64_t>();
   c.last_row = r.Reals();
@@ -374,6 +381,7 @@ void CaptureState(const Model& m, const GeneralizedAlpha& ga, long step, Checkpo
   c->ga_lambda = ga.lambda();
   const KeptTangent k = ga.kept_tangent();
   c->ga_tangent_uses = k.uses;
+  c->ga_backoff_steps = k.backoff_steps, c->ga_backoff_length = k.backoff_length;
   if (k.uses >= 0) {
     c->ga_tangent_t = k.t, c->ga_tangent_h = k.h;
     c->ga_tangent_q = k.q, c->ga_tangent_v = k.v, c->ga_tangent_qdd = k.qdd, c->ga_tangent_lambda = k.lambda;
@@ -396,18 +404,21 @@ void RestoreState(const Checkpoint& c, Model* m, GeneralizedAlpha* ga) {
   m->upd_a() = c.a;
   ga->Reset(c.ga_time, c.ga_qdd, c.ga_pseudo, c.ga_lambda);
   ga->set_next_step_size(c.ga_next_step);
+  KeptTangent k;
+  k.backoff_steps = c.ga_backoff_steps, k.backoff_length = c.ga_backoff_length;
   if (c.ga_tangent_uses >= 0) {
     if (c.ga_tangent_q.size() != m->num_unknowns() || c.ga_tangent_v.size() != m->num_unknowns() ||
         c.ga_tangent_qdd.size() != m->num_unknowns())
       mismatch("unknowns of the kept tangent", static_cast<long>(c.ga_tangent_q.size()), m->num_unknowns());
     if (c.ga_tangent_lambda.size() != m->num_multipliers())
       mismatch("multipliers of the kept tangent", static_cast<long>(c.ga_tangent_lambda.size()), m->num_multipliers());
-    KeptTangent k;
     k.uses = static_cast<int>(c.ga_tangent_uses);
     k.t = c.ga_tangent_t, k.h = c.ga_tangent_h;
     k.q = c.ga_tangent_q, k.v = c.ga_tangent_v, k.qdd = c.ga_tangent_qdd, k.lambda = c.ga_tangent_lambda;
-    ga->RestoreTangent(k);  // false: singular there; the next step then factorises afresh
   }
+  // false: nothing kept (none saved, or singular there; the next step then factorises afresh);
+  // the back-off is restored either way
+  ga->RestoreTangent(k);
 }
 
 }  // namespace ale::scenes

@@ -17,7 +17,9 @@
 // the statics block (ale::StaticProgress: load factor, next increment, the secant predictor's
 // previous state, multipliers); version 1 and 2 files are read as having neither. Version 4
 // appends to the statics block the polynomial predictor's earlier states (StaticProgress::
-// history_*); version 3 files are read as having none (a secant stepping).
+// history_*); version 3 files are read as having none (a secant stepping). Version 4 also
+// appends the back-off of modified Newton's kept matrix (KeptTangent::backoff_*) of the plug-in
+// integrator and of the bridge stepper's; older files are read as having none.
 // written to DIR/checkpoint.bin.tmp, fsync'ed, then renamed over DIR/checkpoint.bin, so a reader
 // sees the previous checkpoint or the new one, never a torn file.
 #pragma once
@@ -64,6 +66,8 @@ struct Checkpoint {
   long ga_tangent_uses = -1;
   double ga_tangent_t = 0.0, ga_tangent_h = 0.0;
   Eigen::VectorXd ga_tangent_q, ga_tangent_v, ga_tangent_qdd, ga_tangent_lambda;
+  /// Its back-off across steps (KeptTangent::backoff_*; version 4, else 0 and 1).
+  int ga_backoff_steps = 0, ga_backoff_length = 1;
   std::vector<double> layers;  ///< moving beams: material coordinates of the node layers
   /// A scene's own running values (damping work, maxima, ...), by name.
   std::vector<std::pair<std::string, double>> values;

@@ -103,6 +103,37 @@ TEST_F(SceneBridge, SpinUpStaysBoundedAndFollowsTheAssumedModeModel) {
   EXPECT_LT(double(r.summary["results"]["max_coupling_slope_error"]), 1e-9);
 }
 
+TEST_F(SceneBridge, ModifiedNewtonOnASpinningBodyBacksOffInsteadOfStalling) {
+  // spinup to t = 8 s (hub at 0.06 rad per step by then): a factorisation kept across steps is
+  // a step's rotation out of date, and modified Newton used to stall on it (21 rejected
+  // sub-steps, 5403 iterations against full Newton's 1700, 1.15x its run time). The back-off
+  // (ale::GeneralizedAlpha: a carried matrix that stalls makes the next sub-steps start fresh)
+  // keeps every step whole, and the motion equals full Newton's to the Newton tolerance until
+  // the spin-up's amplification of such differences sets in after 6 s (docs/benchmarks.md).
+  // measured: 800 steps, 2264 iterations (full Newton 1700), tips within 8e-9 m up to 6 s
+  const std::map<std::string, std::string> full{{"t_end", "8"}, {"reuse_tangent", "1"}, {"output_every", "10"}};
+  auto reuse = full;
+  reuse["reuse_tangent"] = "5";
+  const auto a = ale_test::RunSceneInDir("spinup", full, dir_ / "full");
+  const auto b = ale_test::RunSceneInDir("spinup", reuse, dir_ / "reuse");
+  ASSERT_EQ(a.outcome.status, "ok") << a.outcome.message;
+  ASSERT_EQ(b.outcome.status, "ok") << b.outcome.message;
+  const long ia = a.summary["newton_iterations"].get<long>(), ib = b.summary["newton_iterations"].get<long>();
+  std::printf("spinup to 8 s: full Newton %ld steps %ld iterations; reuse_tangent=5 %ld steps %ld iterations\n",
+              a.outcome.steps, ia, b.outcome.steps, ib);
+  EXPECT_EQ(b.outcome.steps, 800);  // no sub-step rejected
+  EXPECT_LT(ib, 2 * ia);
+  const auto t = a.history.column("t");
+  const auto ya = a.history.column("tip_y"), yb = b.history.column("tip_y");
+  const auto ca = a.history.column("tip_chordwise"), cb = b.history.column("tip_chordwise");
+  ASSERT_EQ(ya.size(), yb.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < t.size(); ++i)
+    if (t[i] <= 6.0 + 1e-9) worst = std::max({worst, std::abs(ya[i] - yb[i]), std::abs(ca[i] - cb[i])});
+  std::printf("  largest tip difference up to 6 s: %.2e m\n", worst);
+  EXPECT_LT(worst, 1e-6);
+}
+
 TEST_F(SceneBridge, ThreadsDoNotChangeTheResults) {
   // The element loop runs in colour groups in a fixed order (ale::Model::SetThreads), so two
   // threads must reproduce one thread bit for bit through the bridge (crane: strip, payload,

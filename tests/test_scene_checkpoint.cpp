@@ -508,6 +508,15 @@ TEST_F(SceneCheckpoint, BridgeSpinResumeEqualsUninterruptedRun) {
                                         {{"t_end", "0.06"}, {"elements", "2"}, {"reuse_tangent", "3"}}, "0.025");
   EXPECT_GE(b.stepper.tangent.uses, 0);
   ResumeAndCompare(*this, dir_ / "spin", "spinup", {{"t_end", "0.5"}, {"elements", "3"}, {"output_every", "2"}}, "0.2");
+  // The spin-up with modified Newton to 7.3 s (hub at ~5 rad/s): the checkpoint at 7 s falls
+  // inside a back-off of the kept matrix (GeneralizedAlpha), which it carries so that the
+  // resumed run repeats it (measured: 14 steps of a 128-step back-off left, next length 256).
+  const Checkpoint c = ResumeAndCompare(
+      *this, dir_ / "spin_mn", "spinup",
+      {{"t_end", "7.3"}, {"reuse_tangent", "5"}, {"output_every", "10"}}, "7");
+  std::printf("spin-up, modified Newton, checkpoint at t = %g: back-off %d steps left, next length %d\n", c.t,
+              c.stepper.tangent.backoff_steps, c.stepper.tangent.backoff_length);
+  EXPECT_GT(c.stepper.tangent.backoff_length, 1);
 }
 
 // Variable-length bodies on the bridge, the checkpoint before a split (hub_deploy: the beam

@@ -335,6 +335,8 @@ void GeneralizedAlphaStepper::restore(const SimTK::State& s0, const StepperCheck
     const SimTK::State accepted = I.dae.state();
     I.ga->RestoreTangent(c.tangent);  // false: singular there; the next step factorises afresh
     I.dae.SetAcceptedState(accepted);  // RestoreTangent ends with SetState at the accepted unknowns
+  } else {
+    I.ga->RestoreTangent(c.tangent);  // no matrix: restores the back-off only
   }
   I.steps = c.steps;
   I.newton = c.newton_iterations;

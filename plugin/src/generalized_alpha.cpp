@@ -8,6 +8,10 @@
 #include "ale/errors.hpp"
 
 namespace ale {
+
+namespace {
+constexpr int kMaxBackoff = 256;  // sub-steps
+}  // namespace
 namespace {
 
 // Newton in Δq: Δq̇ = γ' Δq, Δq̈ = β' Δq (the equations are divided by β').
@@ -123,11 +127,21 @@ bool GeneralizedAlpha::FactorizeAt(double t1, double h, const Eigen::VectorXd& q
 
 KeptTangent GeneralizedAlpha::kept_tangent() const {
   if (kept_.uses >= 0 && factor_pattern_ == sys_.pattern_version() && kept_.q.size() == sys_.num_unknowns()) return kept_;
-  return KeptTangent{};
+  KeptTangent none;
+  none.backoff_steps = kept_.backoff_steps;
+  none.backoff_length = kept_.backoff_length;
+  return none;
 }
 
 bool GeneralizedAlpha::RestoreTangent(const KeptTangent& k) {
   kept_.uses = -1;
+  const char* who = "ale::GeneralizedAlpha::RestoreTangent";
+  ThrowIfNot(k.backoff_steps >= 0 && k.backoff_steps <= kMaxBackoff, who, "backoff_steps", k.backoff_steps,
+             "must be in 0..256");
+  ThrowIfNot(k.backoff_length >= 1 && k.backoff_length <= kMaxBackoff, who, "backoff_length", k.backoff_length,
+             "must be in 1..256");
+  kept_.backoff_steps = k.backoff_steps;
+  kept_.backoff_length = k.backoff_length;
   if (k.uses < 0 || opt_.newton.reuse_tangent <= 1) return false;
   const char* w = "ale::GeneralizedAlpha::RestoreTangent";
   const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
@@ -177,9 +191,27 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
   // A factorisation kept from an earlier step of the same size serves on (modified Newton);
   // otherwise since_factor = reuse_tangent forces one first. (Step(h) takes t_end − t as the
   // last sub-step, which differs from h by round-off: "the same size" allows for that.)
-  const bool carry = opt_.newton.reuse_tangent > 1 && kept_.uses >= 0 && std::abs(kept_.h - h) <= 1e-12 * h &&
-                     factor_pattern_ == sys_.pattern_version() && diag_.size() == n;
+  const bool can_carry = opt_.newton.reuse_tangent > 1 && kept_.uses >= 0 && std::abs(kept_.h - h) <= 1e-12 * h &&
+                         factor_pattern_ == sys_.pattern_version() && diag_.size() == n;
+  const bool carry = can_carry && kept_.backoff_steps == 0;
+  if (can_carry && !carry) --kept_.backoff_steps;
   int since_factor = carry ? kept_.uses : opt_.newton.reuse_tangent;
+  // The back-off (generalized_alpha.hpp): settled on every exit of a sub-step that carried a matrix in.
+  struct Backoff {
+    KeptTangent* k;
+    bool carried, stale = false, done = false;
+    void Settle(bool served) {
+      if (!carried || done) return;
+      done = true;
+      if (served && !stale) {
+        k->backoff_length = std::max(1, k->backoff_length / 2);
+      } else {
+        k->backoff_steps = k->backoff_length;
+        k->backoff_length = std::min(kMaxBackoff, 2 * k->backoff_length);
+      }
+    }
+    ~Backoff() { Settle(false); }
+  } backoff{&kept_, carry};
   struct KeepUses {  // records the solves made with the factorisation on every exit
     int* since;
     int* out;
@@ -187,6 +219,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
   } keep_uses{&since_factor, &kept_.uses};
   double last_res = 1e300;
   bool fresh = true;  // the last increment was solved with a matrix formed at its own iterate
+  bool fresh_in_step = false;  // a matrix has been formed in this sub-step
   for (int it = 0; it <= opt_.newton.max_iterations; ++it) {
     const bool refactor = since_factor >= opt_.newton.reuse_tangent;
     // The iteration matrix is assembled at the first iterate, and at later ones only once the
@@ -220,6 +253,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     chk.fresh_matrix = fresh;
     const double res = chk.force_residual;
     if (chk.Converged(opt_.newton, it)) {
+      backoff.Settle(true);  // the matrix served (a local-error rejection is not its doing)
       if (opt_.error_control.enabled) {
         // e ≈ (β − 1/6) h² (q̈_{n+1} − q̈_n): local error of the displacement update.
         const StepSizeControl& ec = opt_.error_control;
@@ -252,6 +286,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     if (!refactor && it > 0 && (res > 0.5 * last_res || (measured && theta >= 0.5))) {
       // modified Newton stalls (the residual does not halve, or the increments shrink by less
       // than half): refactorise now
+      if (carry && !fresh_in_step) backoff.stale = true;
       sys_.Evaluate(t1, q, v, qdd, lam, cM, cC, cK, &r, &phi, &A_, &scale);
       since_factor = opt_.newton.reuse_tangent;
     }
@@ -263,6 +298,7 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
         return false;
       }
       since_factor = 0;
+      fresh_in_step = true;
     }
     fresh = since_factor == 0;
     ++since_factor;

@@ -73,6 +73,9 @@ struct KeptTangent {
   int uses = -1;  ///< Newton solves made with it so far; −1: none kept
   double t = 0.0, h = 0.0;  ///< the sub-step's end time and size (the matrix depends on h)
   Eigen::VectorXd q, v, qdd, lambda;  ///< the iterate, in unknown space
+  /// The back-off of the reuse across steps (kept whether or not a matrix is): sub-steps that
+  /// still start with a fresh matrix, and the length of the next back-off.
+  int backoff_steps = 0, backoff_length = 1;
 };
 
 class GeneralizedAlpha {
@@ -103,7 +106,12 @@ class GeneralizedAlpha {
   /// Modified Newton (newton.reuse_tangent = k > 1) keeps a factorised iteration matrix for up
   /// to k solves, across steps of the same size too (the matrix depends on h); it is renewed
   /// when the residual does not halve, h or the pattern changes, and after Initialize/Reset.
-  /// This drops it.
+  /// A matrix carried into a sub-step that then stalls (or fails) was out of date for the motion
+  /// (a spinning body turns it by a step's rotation): the next `backoff` sub-steps start with a
+  /// fresh one, the back-off doubling (up to 256) each time a carried matrix stalls again and
+  /// halving when one serves. Slow motion thus keeps the reuse; fast rotation tends to full
+  /// Newton at the start of each step (modified Newton within it).
+  /// This drops the matrix (not the back-off).
   void InvalidateTangent() { kept_.uses = -1; }
   /// The kept iteration matrix's iterate (uses = −1: none, or none valid for the system's
   /// present pattern).
