@@ -94,16 +94,30 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
     L_[k].setZero(size_[k], k > 0 ? size_[k - 1] : 0);
     lu_[k] = Eigen::PartialPivLU<Eigen::MatrixXd>(size_[k]);
   }
-  dest_.assign(A.nonZeros(), nullptr);
+  // Each non-zero's place in the blocks, grouped into runs of consecutive places.
+  runs_.clear();
+  std::vector<long> covered(K, 0);
   // (A is compressed: Model and KktSolver keep it so.)
   for (int j = 0; j < N; ++j)
     for (long p = A.outerIndexPtr()[j]; p < A.outerIndexPtr()[j + 1]; ++p) {
       const int i = A.innerIndexPtr()[p];
       const int li = level[i], lj = level[j];
-      if (li == lj) dest_[p] = &D_[li](pos[i], pos[j]);
-      else if (lj == li + 1) dest_[p] = &U_[li](pos[i], pos[j]);
-      else dest_[p] = &L_[li](pos[i], pos[j]);  // lj == li − 1 (BFS levels)
+      double* dest;
+      if (li == lj) {
+        dest = &D_[li](pos[i], pos[j]);
+        ++covered[li];
+      } else if (lj == li + 1) {
+        dest = &U_[li](pos[i], pos[j]);
+      } else {
+        dest = &L_[li](pos[i], pos[j]);  // lj == li − 1 (BFS levels)
+      }
+      if (!runs_.empty() && runs_.back().src + runs_.back().len == p && runs_.back().dst + runs_.back().len == dest)
+        ++runs_.back().len;
+      else
+        runs_.push_back({p, dest, 1});
     }
+  zero_D_.resize(K);
+  for (int k = 0; k < K; ++k) zero_D_[k] = covered[k] < static_cast<long>(size_[k]) * size_[k];
   nnz_ = A.nonZeros();
   if (std::getenv("ALE_DEBUG_BLOCKLU")) {
     std::fprintf(stderr, "blocklu: %d levels:", K);
@@ -153,10 +167,12 @@ bool BlockTridiagonalLU::Sweep(bool from_top, int* bad) {
 bool BlockTridiagonalLU::Factorize(const SparseMatrix& A, int threads) {
   if (nnz_ != A.nonZeros()) return false;
   const int K = num_levels();
-  // U_k and L_k hold only pattern entries (overwritten below); D_k was overwritten by S_k.
-  for (int k = 0; k < K; ++k) D_[k].setZero();
+  // U_k and L_k hold only pattern entries (overwritten below); D_k was overwritten by S_k:
+  // zeroed where the pattern does not cover it.
+  for (int k = 0; k < K; ++k)
+    if (zero_D_[k]) D_[k].setZero();
   const double* val = A.valuePtr();
-  for (long p = 0; p < nnz_; ++p) *dest_[p] = val[p];
+  for (const CopyRun& r : runs_) std::copy(val + r.src, val + r.src + r.len, r.dst);
   bool ok_top = true, ok_bottom = true;
   int bad_top = -1, bad_bottom = -1;
   if (threads > 1 && mid_ > 0 && mid_ < K - 1) {

@@ -55,7 +55,15 @@ class BlockTridiagonalLU {
   std::vector<Eigen::MatrixXd> D_, U_, L_, X_;  // D_k (S_k / T_k / M after factorising), U_k, L_k, X_k or Y_k
   int mid_ = 0;
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu_;
-  std::vector<double*> dest_;  // where each non-zero of A goes
+  /// Where the non-zeros of A go, as runs: values [src, src + len) of A to dst .. dst + len − 1
+  /// (a column of A in one level is a contiguous piece of a block column).
+  struct CopyRun {
+    long src;
+    double* dst;
+    int len;
+  };
+  std::vector<CopyRun> runs_;
+  std::vector<char> zero_D_;  // D_k has entries outside the pattern: zeroed before the copy
   long nnz_ = -1;
 };
 
