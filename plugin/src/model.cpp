@@ -278,21 +278,6 @@ void Model::BuildPattern() {
   pattern_.resize(n + m, n + m);
   pattern_.setFromTriplets(t.begin(), t.end());
   pattern_.makeCompressed();
-  element_slots_.clear();
-  for (const auto& b : bodies_)
-    for (int e = 0; e < b->mesh.num_elements(); ++e) {
-      const auto dofs = b->mesh.element_coordinates(e);
-      std::vector<int> slots(98 * 98, -1);
-      for (int j = 0; j < 98; ++j) {
-        const int uj = global_to_unknown_[b->offset + dofs[j]];
-        if (uj < 0) continue;
-        for (int i = 0; i < 98; ++i) {
-          const int ui = global_to_unknown_[b->offset + dofs[i]];
-          if (ui >= 0) slots[98 * j + i] = Slot(pattern_, ui, uj);
-        }
-      }
-      element_slots_.push_back(std::move(slots));
-    }
   // Greedy colouring of the elements: an element takes the lowest colour that no earlier
   // element sharing one of its coordinates has (a beam one element across: even/odd layers).
   colors_.clear();
@@ -311,6 +296,45 @@ void Model::BuildPattern() {
       for (int i = 0; i < 98; ++i) colors_at[b.offset + dofs[i]].push_back(c);
     }
   }
+  // The scatter runs of every element, in the order Evaluate takes them (colour groups in
+  // order; inside a group the elements share no entry), so that the first writer of each entry
+  // is known.
+  element_runs_.assign(slot_index, {});
+  std::vector<char> touched(pattern_.nonZeros(), 0);
+  std::vector<int> slots(98 * 98);
+  for (const auto& group : colors_)
+    for (const ElementRef& ref : group) {
+      const Body& b = *bodies_[ref.body];
+      const auto dofs = b.mesh.element_coordinates(ref.element);
+      const int ne = b.element_table[ref.element] ? 96 : 98;  // fixed-length path: nodal coordinates only
+      for (int j = 0; j < ne; ++j) {
+        const int uj = global_to_unknown_[b.offset + dofs[j]];
+        for (int i = 0; i < ne; ++i) {
+          const int ui = global_to_unknown_[b.offset + dofs[i]];
+          slots[ne * j + i] = ui >= 0 && uj >= 0 ? Slot(pattern_, ui, uj) : -1;
+        }
+      }
+      std::vector<ScatterRun>& runs = element_runs_[ref.slot_index];
+      for (int j = 0; j < ne; ++j)
+        for (int i = 0; i < ne; ++i) {
+          const int sl = slots[ne * j + i];
+          if (sl < 0) continue;
+          const bool first = !touched[sl];
+          touched[sl] = 1;
+          ScatterRun* last = runs.empty() ? nullptr : &runs.back();
+          if (last && last->col == j && last->row + last->len == i && last->slot + last->len == sl && last->first == first)
+            ++last->len;
+          else
+            runs.push_back({sl, static_cast<short>(j), static_cast<short>(i), 1, first});
+        }
+      runs.shrink_to_fit();
+    }
+  zero_ranges_.clear();
+  for (int p = 0; p < static_cast<int>(touched.size()); ++p)
+    if (!touched[p]) {
+      if (!zero_ranges_.empty() && zero_ranges_.back().second == p) ++zero_ranges_.back().second;
+      else zero_ranges_.emplace_back(p, p + 1);
+    }
   element_scale2_.assign(slot_index, 0.0);
 }
 
@@ -341,15 +365,30 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
   ScatterUnknowns(vu, &v_);
   ScatterUnknowns(au, &a_);
   const int N = num_coordinates(), n = num_unknowns();
-  Eigen::VectorXd R = Eigen::VectorXd::Zero(N);
+  residual_.setZero(N);
+  Eigen::VectorXd& R = residual_;
   double scale2 = 0.0;
   if (A) {
     if (A->rows() != pattern_.rows() || A->nonZeros() != pattern_.nonZeros()) *A = pattern_;
-    std::fill(A->valuePtr(), A->valuePtr() + A->nonZeros(), 0.0);
+    // Entries no element writes are zeroed; the others are set by their first writer (runs).
+    for (const auto& [p0, p1] : zero_ranges_) std::fill(A->valuePtr() + p0, A->valuePtr() + p1, 0.0);
   }
   // One element's residual rows and matrix entries, written straight into R and A (elements
   // of one colour group share no coordinate, so a group can run in parallel without races).
   double* const val = A ? A->valuePtr() : nullptr;
+  // val[slots] (+)= K over the runs of an element matrix with leading dimension ld. (The caller
+  // scales K first: a fused c·K + val would be contracted to an FMA, another rounding.)
+  const auto scatter = [val](const std::vector<ScatterRun>& runs, const double* K, int ld) {
+    for (const ScatterRun& r : runs) {
+      const double* src = K + ld * r.col + r.row;
+      double* dst = val + r.slot;
+      const int len = r.len;
+      if (r.first)
+        for (int k = 0; k < len; ++k) dst[k] = 0.0 + src[k];
+      else
+        for (int k = 0; k < len; ++k) dst[k] += src[k];
+    }
+  };
   const auto evaluate_element = [&](const ElementRef& ref) {
     Body& b = *bodies_[ref.body];
     const int e = ref.element;
@@ -357,7 +396,7 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
     const auto dofs = b.mesh.element_coordinates(e);
     const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_),
                 acc = GatherElement(dofs, b.offset, a_);
-    const int* const slots = element_slots_[ref.slot_index].data();
+    const std::vector<ScatterRun>& runs = element_runs_[ref.slot_index];
     if (const FixedLengthTables* tab = b.element_table[e]) {
       // Conventional ANCF: constant M = M_c ⊗ I3, no ALE terms (notes §4).
       const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v), ae = NodalVectors(acc);
@@ -381,16 +420,16 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
       for (int i = 0; i < 96; ++i) R[b.offset + dofs[i]] += re[i];
       if (A) {
         const double cm = cM + cC * alpha;
+        // Every entry: (its value) + cK·K_ij (or the damped cK·K_ij + cC·R_ij), then + cm·M_ij
+        // for the rows of column j's component (M_c ⊗ I3).
         if (damped) K = cK * K + cC * Rv;
         else K *= cK;
-        for (int j = 0; j < 96; ++j) {
-          const int* sl = slots + 98 * j;
-          const double* Kj = K.col(j).data();
-          for (int i = 0; i < 96; ++i)
-            if (sl[i] >= 0) val[sl[i]] += Kj[i];
-          // mass M_c ⊗ I3: only the rows of column j's component
-          for (int i = j % 3; i < 96; i += 3)
-            if (sl[i] >= 0) val[sl[i]] += cm * Mc(i / 3, j / 3);
+        scatter(runs, K.data(), 96);
+        for (const ScatterRun& r : runs) {
+          const int j = r.col, i_end = r.row + r.len;
+          const double* Mj = Mc.col(j / 3).data();
+          double* dst = val + r.slot - r.row;
+          for (int i = r.row + ((j - r.row) % 3 + 3) % 3; i < i_end; i += 3) dst[i] += cm * Mj[i / 3];
         }
       }
       return false;
@@ -414,11 +453,7 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
         dMv.setZero();
       }
       const Mat98 J = cM * M + cC * (dFad + alpha * M) + cK * (dMa + K + dFa + alpha * dMv - dQ);
-      for (int j = 0; j < 98; ++j)
-        for (int i = 0; i < 98; ++i) {
-          const int s = slots[98 * j + i];
-          if (s >= 0) val[s] += J(i, j);
-        }
+      scatter(runs, J.data(), 98);
     }
     return true;
   };
@@ -446,7 +481,8 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
   for (double s2 : element_scale2_) scale2 += s2;  // element order: independent of the threads
   // External loads.
   {
-    Eigen::VectorXd Q = Eigen::VectorXd::Zero(N);
+    load_.setZero(N);
+    Eigen::VectorXd& Q = load_;
     Triplets dq;
     for (const auto& l : loads_) l->Add(q_, load_factor_, &Q, A ? &dq : nullptr);
     R -= Q;

@@ -207,7 +207,6 @@ class Model : public DaeSystem {
 
  private:
   struct Body;
-  struct ElementPlan;
   void BuildPattern();
   int FindElement(int body, double h, double* zeta) const;
 
@@ -227,7 +226,20 @@ class Model : public DaeSystem {
   int last_ale_elements_ = 0;
   bool symmetric_ = false;
   SparseMatrix pattern_;  // (n + m)² with every entry any evaluation may write
-  std::vector<std::vector<int>> element_slots_;  // per (body, element): 98*98 value slots or −1
+  /// How one element's matrix enters the values of A (built by BuildPattern): runs of
+  /// consecutive value slots fed by consecutive rows of one column of the element matrix (96 × 96
+  /// on the fixed-length path, 98 × 98 on the ALE path). `first`: no element evaluated before
+  /// this one (colour groups in order) writes these entries, so they are set (0 + x) instead of
+  /// accumulated, and A is not zeroed first — every entry still receives 0 + x1 + x2 + ... in
+  /// the same order.
+  struct ScatterRun {
+    int slot;
+    short col, row, len;
+    bool first;
+  };
+  std::vector<std::vector<ScatterRun>> element_runs_;  // per slot_index
+  std::vector<std::pair<int, int>> zero_ranges_;        // value slots [begin, end) no element writes
+  Eigen::VectorXd residual_, load_;                     // work vectors of Evaluate (global layout)
   int threads_ = 1;
   bool mixed_tangent_ = false;
   Eigen::VectorXd tangent_increment_;  // global coordinates; see SetTangentIncrement
