@@ -375,29 +375,34 @@ Row Measure(Case& c, bool verbose) {
   const bool big = row.elements >= 5000;
   const int reps = big ? 3 : 7;
   const double budget = big ? 0.0 : 600.0;
-  // (b)
+  // (b) and (a), interleaved so that both see the same machine load: the kernels (force, then
+  // force + tangent) and the solver making K1 and K2 solves.
   const ElementStates st = GatherStates(c);
   KernelRunner kr{m, st, c.mixed, {}, {}, 0.0};
-  kr.Tangent();  // warm
-  row.kf = TimeMs([&] { kr.Force(); }, reps, budget);
-  row.kt = TimeMs([&] { kr.Tangent(); }, reps, budget);
-  // (a): K1 and K2 solves in one solver call
   const int K1 = 1, K2 = big ? 4 : 6;
   std::shared_ptr<void> keep1, keep2;
   auto run1 = SolverRun(c, K1, &keep1), run2 = SolverRun(c, K2, &keep2);
+  kr.Tangent();
   run1();
   run2();  // warm: symbolic analysis (dynamics: kept by the integrator's solver)
-  // Alternate the two so that both see the same machine load.
-  std::vector<double> t1, t2;
+  std::vector<double> tkf, tkt, t1, t2;
   const double start = NowMs();
-  while (static_cast<int>(t1.size()) < reps || (NowMs() - start < 4 * budget && t1.size() < 200)) {
+  while (static_cast<int>(t1.size()) < reps || (NowMs() - start < 5 * budget && t1.size() < 300)) {
     double t0 = NowMs();
+    kr.Force();
+    tkf.push_back(NowMs() - t0);
+    t0 = NowMs();
+    kr.Tangent();
+    tkt.push_back(NowMs() - t0);
+    t0 = NowMs();
     run1();
     t1.push_back(NowMs() - t0);
     t0 = NowMs();
     run2();
     t2.push_back(NowMs() - t0);
   }
+  row.kf = Median(tkf);
+  row.kt = Median(tkt);
   row.iter = (Median(t2) - Median(t1)) / (K2 - K1);
   // Stages, each alone at the (restored) state: the coefficients of the iteration.
   Eigen::VectorXd q, v, a, r, phi;
