@@ -171,6 +171,26 @@ void Model::Finalize() {
         b->element_table[e] = b->TableFor(c);
       }
     }
+    b->mass96.clear();
+    b->element_mass96.assign(b->mesh.num_elements(), nullptr);
+    for (int e = 0; e < b->mesh.num_elements(); ++e) {
+      const FixedLengthTables* t = b->element_table[e];
+      if (!t) continue;
+      auto it = std::find_if(b->mass96.begin(), b->mass96.end(), [t](const auto& m) { return m.first == t; });
+      if (it == b->mass96.end()) {
+        Eigen::MatrixXd M = Eigen::MatrixXd::Zero(96, 96);
+        for (int j = 0; j < 96; ++j)
+          for (int i = j % 3; i < 96; i += 3) M(i, j) = t->compact_mass()(i / 3, j / 3);
+        b->mass96.emplace_back(t, std::move(M));
+        it = b->mass96.end() - 1;
+      }
+    }
+    for (int e = 0; e < b->mesh.num_elements(); ++e) {
+      const FixedLengthTables* t = b->element_table[e];
+      if (!t) continue;
+      for (const auto& m : b->mass96)
+        if (m.first == t) b->element_mass96[e] = m.second.data();
+    }
   }
   symmetric_ = true;
   for (const auto& b : bodies_) {
@@ -424,12 +444,31 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
         // for the rows of column j's component (M_c ⊗ I3).
         if (damped) K = cK * K + cC * Rv;
         else K *= cK;
-        scatter(runs, K.data(), 96);
-        for (const ScatterRun& r : runs) {
-          const int j = r.col, i_end = r.row + r.len;
-          const double* Mj = Mc.col(j / 3).data();
-          double* dst = val + r.slot - r.row;
-          for (int i = r.row + ((j - r.row) % 3 + 3) % 3; i < i_end; i += 3) dst[i] += cm * Mj[i / 3];
+        if (cm == 0.0) {
+          scatter(runs, K.data(), 96);  // + 0·M leaves every entry as it is
+        } else {
+          // The mass rows of column j are those of its component (M_c ⊗ I3, expanded once per
+          // table); the other rows add cm·0, which leaves them as they are.
+          const double* M96 = b.element_mass96[e];
+          for (const ScatterRun& r : runs) {
+            const double* src = K.data() + 96 * r.col + r.row;
+            const double* mj = M96 + 96 * r.col + r.row;
+            double* dst = val + r.slot;
+            const int len = r.len;
+            if (r.first) {
+              for (int k = 0; k < len; ++k) {
+                double x = 0.0 + src[k];
+                x += cm * mj[k];
+                dst[k] = x;
+              }
+            } else {
+              for (int k = 0; k < len; ++k) {
+                double x = dst[k] + src[k];
+                x += cm * mj[k];
+                dst[k] = x;
+              }
+            }
+          }
         }
       }
       return false;

@@ -18,6 +18,9 @@ struct Model::Body {
   // Fixed-length tables shared by elements of (numerically) the same length.
   std::vector<std::shared_ptr<const FixedLengthTables>> tables;
   std::vector<const FixedLengthTables*> element_table;  // null for ALE elements
+  // The 96 × 96 mass M_c ⊗ I3 of each fixed-length element's table (Finalize), for the scatter.
+  std::vector<std::pair<const FixedLengthTables*, Eigen::MatrixXd>> mass96;
+  std::vector<const double*> element_mass96;  // null for ALE elements
   Body(const BoxMeshSpec& s, const BodyOptions& o)
       : mesh(s), element(mesh.element_a(), mesh.element_b(), o.material, o.element), options(o) {}
   const FixedLengthTables* TableFor(double c) {
