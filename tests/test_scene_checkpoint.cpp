@@ -216,12 +216,27 @@ TEST_F(SceneCheckpoint, CorruptTruncatedOrOtherVersionIsRefused) {
 
 // Cuts the two version-3 blocks (bridge, statics: one flag byte each when absent) out of a file
 // written from Sample() with neither: they follow the running values {"max", NaN}.
-void EraseVersionThreeBlocks(std::string* all) {
+// Where the version-3 blocks begin in a Sample() file (after its running value "max"): two
+// flag bytes (no bridge block, no statics block), then the version-4 back-off block (4 × i32).
+std::size_t VersionThreeBlocks(const std::string& all) {
   const std::string key = std::string("\x03\0\0\0\0\0\0\0", 8) + "max";
-  const std::size_t at = all->find(key);
-  ASSERT_NE(at, std::string::npos);
-  const std::size_t flags = at + key.size() + sizeof(double);
+  const std::size_t at = all.find(key);
+  EXPECT_NE(at, std::string::npos);
+  return at == std::string::npos ? std::string::npos : at + key.size() + sizeof(double);
+}
+constexpr std::size_t kVersionFourBlock = 4 * 4;
+
+void EraseVersionFourBlock(std::string* all) {
+  const std::size_t flags = VersionThreeBlocks(*all);
+  ASSERT_NE(flags, std::string::npos);
   ASSERT_EQ(all->substr(flags, 2), std::string("\0\0", 2));
+  all->erase(flags + 2, kVersionFourBlock);
+}
+
+void EraseVersionThreeBlocks(std::string* all) {
+  EraseVersionFourBlock(all);
+  const std::size_t flags = VersionThreeBlocks(*all);
+  ASSERT_NE(flags, std::string::npos);
   all->erase(flags, 2);
 }
 
@@ -266,6 +281,10 @@ TEST_F(SceneCheckpoint, BridgeAndStaticsBlocksRoundTripBitForBit) {
   c.statics.lambda = 0.5, c.statics.increment = 0.125, c.statics.last_step = 0.125, c.statics.steps = 4;
   c.statics.newton_iterations = 17, c.statics.cuts = 1;
   c.statics.mu = Eigen::VectorXd::Constant(2, 3), c.statics.q_prev = Eigen::VectorXd::Constant(5, 4), c.statics.mu_prev = -c.statics.mu;
+  c.statics.history_lambda = {0.25, 0.375};
+  c.statics.history_q = {Eigen::VectorXd::Constant(5, 2), c.statics.q_prev};
+  c.statics.history_mu = {Eigen::VectorXd::Constant(2, 1), c.statics.mu_prev};
+  s.tangent.backoff_steps = 3, s.tangent.backoff_length = 8;
   ale::scenes::WriteCheckpoint(path, c);
   const Checkpoint r = ale::scenes::ReadCheckpoint(path);
   ASSERT_TRUE(r.has_stepper);
@@ -302,7 +321,34 @@ TEST_F(SceneCheckpoint, BridgeAndStaticsBlocksRoundTripBitForBit) {
   EXPECT_EQ(r.statics.cuts, 1);
   EXPECT_EQ(r.statics.q_prev, c.statics.q_prev);
   EXPECT_EQ(r.statics.mu_prev, c.statics.mu_prev);
+  EXPECT_EQ(r.statics.history_lambda, c.statics.history_lambda);
+  ASSERT_EQ(r.statics.history_q.size(), 2u);
+  EXPECT_EQ(r.statics.history_q[0], c.statics.history_q[0]);
+  EXPECT_EQ(r.statics.history_mu[1], c.statics.history_mu[1]);
+  EXPECT_EQ(g.tangent.backoff_steps, 3);
+  EXPECT_EQ(g.tangent.backoff_length, 8);
   EXPECT_EQ(r.results.size(), 2u);  // what follows the blocks is read in place
+}
+
+// A version-3 file (before the kept matrix's back-off and the statics predictor's states) is
+// read as having neither: back-off 0 steps, length 1.
+TEST_F(SceneCheckpoint, VersionThreeFileIsReadWithoutTheBackoff) {
+  const std::string path = (dir_ / "c.bin").string();
+  Checkpoint c = Sample();
+  c.ga_backoff_steps = 7;
+  c.ga_backoff_length = 16;
+  ale::scenes::WriteCheckpoint(path, c);
+  EXPECT_EQ(ale::scenes::ReadCheckpoint(path).ga_backoff_steps, 7);  // version 4 round trip
+  EXPECT_EQ(ale::scenes::ReadCheckpoint(path).ga_backoff_length, 16);
+  std::string all = Slurp(path);
+  EraseVersionFourBlock(&all);
+  Reseal(&all, 3);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << all;
+  const Checkpoint r = ale::scenes::ReadCheckpoint(path);
+  EXPECT_EQ(r.ga_backoff_steps, 0);
+  EXPECT_EQ(r.ga_backoff_length, 1);
+  EXPECT_EQ(r.ga_tangent_lambda, c.ga_tangent_lambda);
+  EXPECT_EQ(r.events.size(), 1u);
 }
 
 // A version-2 file (before the bridge and statics blocks) is read as having neither.
