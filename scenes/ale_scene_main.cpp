@@ -46,8 +46,8 @@ const char kUsage[] =
     "  resume    continue the run in DIR from its last checkpoint (DIR/checkpoint.bin, written every\n"
     "            checkpoint_every seconds of simulated time, or of load factor lambda in statics, and\n"
     "            when a run is interrupted): history.csv is cut back to the checkpoint and continued, the\n"
-    "            summary's counters continue; the results equal those of an uninterrupted run. Every scene\n"
-    "            but `slide`; statics with reuse_tangent = 1 (others: status 2)\n"
+    "            summary's counters continue; the results equal those of an uninterrupted run. Every scene;\n"
+    "            statics only with reuse_tangent = 1 (with modified Newton: status 2)\n"
     "  sweep     parameter study: one `run` per point of a grid or of random samples, on this machine or as\n"
     "            a Slurm job array; gathers the points' summaries into DIR/sweep.csv and plots\n"
     "  plot      sensor plots of a run: DIR/history.csv against t (lambda for statics), the events of\n"
@@ -346,19 +346,23 @@ int CmdRun(const std::vector<std::string>& rest, const std::vector<std::string>&
   return r.exit_code;
 }
 
-/// The scene named by DIR/summary.json, or "" (no readable summary).
-std::string SummaryScene(const std::string& dir) {
+/// The scene named by DIR/summary.json, or "" (no readable summary); its parameters (as
+/// strings) into *params.
+std::string SummaryScene(const std::string& dir, std::map<std::string, std::string>* params) {
   std::ifstream in(dir + "/summary.json");
   if (!in) return "";
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded() || !j.contains("scene") || !j["scene"].is_string()) return "";
+  if (j.contains("parameters") && j["parameters"].is_object())
+    for (const auto& [k, v] : j["parameters"].items())
+      if (v.is_string()) (*params)[k] = v.get<std::string>();
   return j["scene"].get<std::string>();
 }
 
 std::string NotResumable(const std::string& scene) {
   return "scene '" + scene +
-         "' cannot be resumed: it writes no checkpoints (`slide` writes none, statics only with reuse_tangent = 1; "
-         "every other scene can)";
+         "' cannot be resumed: it writes no checkpoints (statics write them only with reuse_tangent = 1; "
+         "every dynamic scene can)";
 }
 
 int CmdResume(const std::vector<std::string>& rest, const std::vector<std::string>& argv) {
@@ -372,12 +376,17 @@ int CmdResume(const std::vector<std::string>& rest, const std::vector<std::strin
   const auto scenes = MakeAllScenes();
   const std::string path = dir + "/" + CheckpointFileName();
   if (::access(path.c_str(), F_OK) != 0) {
-    const std::string name = SummaryScene(dir);
+    std::map<std::string, std::string> run_params;
+    const std::string name = SummaryScene(dir, &run_params);
     if (const Scene* sc = name.empty() ? nullptr : FindScene(scenes, name)) {
       bool can = false;
-      try {
-        can = sc->SupportsCheckpoints(ParamSet(sc->params(), {}));
+      try {  // with the run's own parameters (those of summary.json), else the defaults
+        can = sc->SupportsCheckpoints(ParamSet(sc->params(), run_params));
       } catch (const std::exception&) {
+        try {
+          can = sc->SupportsCheckpoints(ParamSet(sc->params(), {}));
+        } catch (const std::exception&) {
+        }
       }
       if (!can) return UsageError(NotResumable(name), false);
     }

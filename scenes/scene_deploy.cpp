@@ -350,8 +350,10 @@ class SlideScene : public Scene {
             ReuseTangentParam(),
             ThreadsParam(),
             TangentParam("standard"),
-            LockingParam("decoupled")};
+            LockingParam("decoupled"),
+            CheckpointEveryParam()};
   }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double W = p.real("thickness"), H = p.real("width"), L0 = p.real("L_start"), F = p.real("force");
     const Material mat{p.real("E"), p.real("nu"), p.real("rho")};
@@ -366,7 +368,12 @@ class SlideScene : public Scene {
     spec.options.material = mat;
     spec.options.element = ElementOptionsFrom(p);
     spec.law = MaterialLaw::Free();  // the guide is frictionless: the momentum balance decides
-    VariableLengthBody strip(m, spec, ExitFrame::Constant());
+    const Checkpoint* resume = rec.resume_from();
+    if (resume && resume->layers.size() != static_cast<size_t>(spec.elements + 1))
+      throw CheckpointError("checkpoint of scene 'slide' has " + std::to_string(resume->layers.size()) +
+                            " node layers (" + std::to_string(spec.elements + 1) + " expected)");
+    VariableLengthBody strip = resume ? VariableLengthBody(m, spec, resume->layers, ExitFrame::Constant())
+                                      : VariableLengthBody(m, spec, ExitFrame::Constant());
     const int guide = strip.exit_layer();
     const BoxMesh& mesh = m.mesh(0);
     m.AddLoad(std::make_unique<PointForce>(m, 0, strip.TipPoint(), Vec3(F, 0, 0)));
@@ -376,10 +383,15 @@ class SlideScene : public Scene {
     go.newton = NewtonOptionsFrom(p);
     m.SetThreads(ThreadsFrom(p));
     GeneralizedAlpha ga(m, go);
-    ga.Initialize(0.0);
+    if (resume)
+      RestoreState(*resume, &m, &ga);
+    else
+      ga.Initialize(0.0);
     rec.SetColumns({"t", "tip_x", "tip_y", "tip_z", "length", "speed", "length_ref", "speed_ref", "E_kin", "E_strain",
                     "mass"});
-    double L = L0, u = 0.0, worst = 0.0;
+    // the reference solution's state and the largest error so far come with a checkpoint
+    double L = resume ? resume->value("length_ref") : L0, u = resume ? resume->value("speed_ref") : 0.0;
+    double worst = resume ? resume->value("max_length_error") : 0.0;
     const double k = F / (mat.rho * W * H);
     const auto row = [&](double t) {
       const Vec3 tip = m.Position(0, Vec3(0.5 * W, 0.5 * H, 0.0));
@@ -388,12 +400,22 @@ class SlideScene : public Scene {
       worst = std::max(worst, std::abs(Lm - L) / L);
       rec.Row({t, tip.x(), tip.y(), tip.z(), Lm, um, L, u, e.kinetic, e.strain, m.BodyMass(0)});
     };
-    row(0.0);
+    if (!resume) row(0.0);
     const double dt = p.real("dt"), t_end = p.real("t_end");
     const long nsteps = StepCount(t_end, dt);
     const int every = p.integer("output_every");
-    for (long s = 1; s <= nsteps; ++s) {
-      if (rec.StopRequested()) return;
+    const auto checkpoint = [&](long step) {
+      Checkpoint ck;
+      CaptureState(m, ga, step, &ck);
+      ck.layers = strip.layers();
+      ck.values = {{"length_ref", L}, {"speed_ref", u}, {"max_length_error", worst}};
+      rec.SaveCheckpoint(ck);
+    };
+    for (long s = resume ? resume->step + 1 : 1; s <= nsteps; ++s) {
+      if (rec.StopRequested()) {
+        checkpoint(s - 1);
+        return;
+      }
       const double h = t_end / nsteps;
       const StepReport sr = ga.Step(h);
       rec.AddSteps(sr.substeps);
@@ -411,7 +433,9 @@ class SlideScene : public Scene {
         u += hh / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
       }
       if (s % every == 0 || s == nsteps) row(ga.time());
+      rec.SetResult("max_length_error_vs_momentum_balance", worst);
       rec.Progress(ga.time() / t_end, "t = " + std::to_string(ga.time()));
+      if (rec.CheckpointDue(ga.time())) checkpoint(s);
     }
     rec.SetResult("max_length_error_vs_momentum_balance", worst);
   }

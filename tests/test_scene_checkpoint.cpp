@@ -582,6 +582,17 @@ TEST_F(SceneCheckpoint, VariableLengthBridgeResumeAcrossSplitAndMergeEqualsUnint
   EXPECT_EQ(w.stepper.rigid_x.size(), 7);  // drum pin + payload free mobilizer
 }
 
+// slide: the exit's material coordinate is a free unknown (the axial momentum balance moves it),
+// and the scene's RK4 reference solution and its largest error so far are running values that
+// come with the checkpoint.
+TEST_F(SceneCheckpoint, SlideWithAFreeMaterialCoordinateResumesBitForBit) {
+  const Checkpoint c = ResumeAndCompare(*this, dir_ / "slide", "slide", {{"t_end", "0.12"}, {"output_every", "3"}}, "0.05");
+  EXPECT_NEAR(c.t, 0.1, 1e-12);
+  EXPECT_EQ(c.layers.size(), 4u);  // 3 elements
+  EXPECT_GT(c.value("length_ref"), 1.8);  // the strip has slid out
+  EXPECT_GT(c.value("speed_ref"), 0.0);
+}
+
 // Statics: checkpoints after load increments, checkpoint_every in units of λ (helix with the
 // mixed tangent and its secant predictor; the cantilever with adaptive increments).
 TEST_F(SceneCheckpoint, StaticsResumeEqualsUninterruptedRun) {
@@ -595,13 +606,14 @@ TEST_F(SceneCheckpoint, StaticsResumeEqualsUninterruptedRun) {
                    {{"elements", "2"}, {"load_steps", "4"}, {"adaptive", "true"}, {"tip_force", "0,0,-2e6"}}, "0.3");
 }
 
-// Scenes without checkpoints refuse `resume` with status 2 and say why; so does a directory
-// without a checkpoint, a corrupt checkpoint and checkpoint_every on statics with modified Newton.
+// `resume` refuses with status 2 and says why: a directory without a checkpoint, a run of a
+// configuration that writes none (statics with modified Newton), a corrupt checkpoint; so does
+// checkpoint_every on statics with modified Newton.
 TEST_F(SceneCheckpoint, UnsupportedScenesAndBadCheckpointsAreRefused) {
   std::string err;
-  ASSERT_EQ(RunCli("slide", {{"t_end", "0.01"}}, dir_ / "slide"), 0);
-  EXPECT_EQ(Cli({"resume", (dir_ / "slide").string()}, &err), 2);
-  EXPECT_NE(err.find("scene 'slide' cannot be resumed"), std::string::npos) << err;
+  ASSERT_EQ(RunCli("cantilever", {{"elements", "2"}, {"load_steps", "2"}, {"reuse_tangent", "2"}}, dir_ / "static_mn"), 0);
+  EXPECT_EQ(Cli({"resume", (dir_ / "static_mn").string()}, &err), 2);
+  EXPECT_NE(err.find("scene 'cantilever' cannot be resumed"), std::string::npos) << err;
 
   EXPECT_EQ(Cli({"resume", (dir_ / "nothing").string()}, &err), 2);
   EXPECT_NE(err.find("no checkpoint"), std::string::npos) << err;
