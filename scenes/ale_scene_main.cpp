@@ -46,8 +46,7 @@ const char kUsage[] =
     "  resume    continue the run in DIR from its last checkpoint (DIR/checkpoint.bin, written every\n"
     "            checkpoint_every seconds of simulated time, or of load factor lambda in statics, and\n"
     "            when a run is interrupted): history.csv is cut back to the checkpoint and continued, the\n"
-    "            summary's counters continue; the results equal those of an uninterrupted run. Every scene;\n"
-    "            statics only with reuse_tangent = 1 (with modified Newton: status 2)\n"
+    "            summary's counters continue; the results equal those of an uninterrupted run (every scene)\n"
     "  sweep     parameter study: one `run` per point of a grid or of random samples, on this machine or as\n"
     "            a Slurm job array; gathers the points' summaries into DIR/sweep.csv and plots\n"
     "  plot      sensor plots of a run: DIR/history.csv against t (lambda for statics), the events of\n"
@@ -360,9 +359,7 @@ std::string SummaryScene(const std::string& dir, std::map<std::string, std::stri
 }
 
 std::string NotResumable(const std::string& scene) {
-  return "scene '" + scene +
-         "' cannot be resumed: it writes no checkpoints (statics write them only with reuse_tangent = 1; "
-         "every dynamic scene can)";
+  return "scene '" + scene + "' cannot be resumed: it writes no checkpoints";
 }
 
 int CmdResume(const std::vector<std::string>& rest, const std::vector<std::string>& argv) {

@@ -202,6 +202,9 @@ void WriteStatics(Writer& w, const Checkpoint& c) {
   // version 4: the polynomial predictor's earlier states
   w.Vec(p.history_lambda);
   for (size_t i = 0; i < p.history_lambda.size(); ++i) w.Vec(p.history_q[i]), w.Vec(p.history_mu[i]);
+  // version 5: modified Newton's kept matrix (where it was assembled)
+  w.Pod<std::int64_t>(p.tangent_uses), w.Pod(p.tangent_lambda);
+  w.Vec(p.tangent_q), w.Vec(p.tangent_mu);
 }
 
 void ReadStatics(Reader& r, Checkpoint* c, std::uint32_t version) {
@@ -219,6 +222,10 @@ void ReadStatics(Reader& r, Checkpoint* c, std::uint32_t version) {
       p.history_q.push_back(r.Vec());
       p.history_mu.push_back(r.Vec());
     }
+  }
+  if (version >= 5) {
+    p.tangent_uses = r.Pod<std::int64_t>(), p.tangent_lambda = r.Pod<double>();
+    p.tangent_q = r.Vec(), p.tangent_mu = r.Vec();
   }
 }
 

@@ -19,7 +19,9 @@
 // appends to the statics block the polynomial predictor's earlier states (StaticProgress::
 // history_*); version 3 files are read as having none (a secant stepping). Version 4 also
 // appends the back-off of modified Newton's kept matrix (KeptTangent::backoff_*) of the plug-in
-// integrator and of the bridge stepper's; older files are read as having none.
+// integrator and of the bridge stepper's; older files are read as having none. Version 5 appends
+// to the statics block modified Newton's kept matrix (StaticProgress::tangent_*: solves made,
+// the load factor and iterate it was assembled at); older files are read as keeping none.
 // written to DIR/checkpoint.bin.tmp, fsync'ed, then renamed over DIR/checkpoint.bin, so a reader
 // sees the previous checkpoint or the new one, never a torn file.
 #pragma once
@@ -50,7 +52,7 @@ class CheckpointError : public std::runtime_error {
 };
 
 struct Checkpoint {
-  static constexpr std::uint32_t kVersion = 4;
+  static constexpr std::uint32_t kVersion = 5;
 
   // ---- the scene (filled by the scene) ----
   std::string scene;

@@ -105,9 +105,7 @@ class CantileverScene : public Scene {
     p.push_back(LockingParam("decoupled"));  // a slender beam: the remedy (identical at the default nu = 0)
     return p;
   }
-  bool SupportsCheckpoints(const ParamSet& p) const override {
-    return p.choice("mode") == "dynamic" || StaticsCheckpointable(p);
-  }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
   ViewDefaults default_view() const override { return ViewDefaults::SideOfBeamAlongX(); }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), W = p.real("width"), H = p.real("height");
@@ -168,7 +166,7 @@ class HelixScene : public Scene {
     p.push_back(LockingParam("decoupled"));  // a slender beam: the remedy (identical at the paper's nu = 0)
     return p;
   }
-  bool SupportsCheckpoints(const ParamSet& p) const override { return StaticsCheckpointable(p); }
+  bool SupportsCheckpoints(const ParamSet&) const override { return true; }
   ViewDefaults default_view() const override { return ViewDefaults::Refit(); }
   void Run(const ParamSet& p, Recorder& rec) override {
     const double L = p.real("length"), s = p.real("side");

@@ -226,15 +226,8 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
   so.intermediate_loosening = p.real("intermediate_loosening");
   so.station_every = p.integer("output_every");  // the rows are converged fully
   m.SetThreads(ThreadsFrom(p));
-  // Checkpoints after converged increments (checkpoint_every in units of λ); only full Newton
-  // repeats itself from one: modified Newton keeps a factorisation across increments.
-  const bool checkpoints = StaticsCheckpointable(p);
-  const double every_lambda = p.real("checkpoint_every");
-  if (every_lambda > 0.0 && !checkpoints) {
-    throw ParameterError("parameter 'checkpoint_every' = '" + FormatReal(every_lambda) + "' needs reuse_tangent = 1 in statics (it is " +
-                         std::to_string(p.integer("reuse_tangent")) +
-                         "): a modified Newton's factorisation kept across load increments is not part of a checkpoint");
-  }
+  // Checkpoints after converged increments (checkpoint_every in units of λ); with modified
+  // Newton the factorisation kept across increments is part of them (where it was assembled).
   const Checkpoint* resume = rec.resume_from();
   const int every = p.integer("output_every");
   int count = 0;
@@ -280,13 +273,11 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
     c.values = {{"last_row_lambda", last_row}};
     rec.SaveCheckpoint(c);
   };
-  if (checkpoints) {
-    so.on_progress = [&](const StaticProgress& pr) {
-      last = pr;
-      have_last = true;
-      if (pr.lambda < 1.0 && rec.CheckpointDue(pr.lambda)) checkpoint(pr);
-    };
-  }
+  so.on_progress = [&](const StaticProgress& pr) {
+    last = pr;
+    have_last = true;
+    if (pr.lambda < 1.0 && rec.CheckpointDue(pr.lambda)) checkpoint(pr);
+  };
   so.stop_requested = [&] { return rec.StopRequested(); };
   StaticResult r = SolveStatic(m, so);
   // An interrupted stepping leaves a checkpoint at its last converged increment (before the
@@ -302,7 +293,6 @@ StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::f
   return r;
 }
 
-bool StaticsCheckpointable(const ParamSet& p) { return p.integer("reuse_tangent") == 1; }
 
 long StepCount(double t_end, double dt) {
   const double n = t_end / dt;

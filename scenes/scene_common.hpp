@@ -82,7 +82,7 @@ inline std::vector<std::string> EnergyNames() { return {"E_kin", "E_strain", "E_
 
 /// Load stepping with recording: rows (lambda, sensors()) every `output_every` converged
 /// increments and at λ = 1; throws std::runtime_error with the solver's message on failure.
-/// Checkpoints (full Newton only, StaticsCheckpointable): after the converged increments at which
+/// Checkpoints (with full and modified Newton): after the converged increments at which
 /// the recorder says one is due (checkpoint_every in units of the load factor λ) and when it
 /// stops on an interrupt; on resume it continues the stepping from the checkpoint's.
 StaticResult RunStatics(Model& m, const ParamSet& p, Recorder& rec, const std::function<std::vector<double>()>& sensors,
@@ -99,8 +99,6 @@ using RunningValues = std::vector<std::pair<std::string, double*>>;
 ParamSpec CheckpointEveryParam();
 /// The same for statics, in units of the load factor λ.
 ParamSpec CheckpointEveryLoadParam();
-/// Whether a load stepping with these parameters can be checkpointed (full Newton).
-bool StaticsCheckpointable(const ParamSet& p);
 
 /// Generalized-α run from t = 0 to t_end with recording every `output_every` steps. Writes a
 /// checkpoint when the recorder says one is due and when it stops on an interrupt; resumes from

@@ -284,6 +284,8 @@ TEST_F(SceneCheckpoint, BridgeAndStaticsBlocksRoundTripBitForBit) {
   c.statics.history_lambda = {0.25, 0.375};
   c.statics.history_q = {Eigen::VectorXd::Constant(5, 2), c.statics.q_prev};
   c.statics.history_mu = {Eigen::VectorXd::Constant(2, 1), c.statics.mu_prev};
+  c.statics.tangent_uses = 2, c.statics.tangent_lambda = 0.375;
+  c.statics.tangent_q = Eigen::VectorXd::Constant(5, -7), c.statics.tangent_mu = Eigen::VectorXd::Constant(2, 1e-300);
   s.tangent.backoff_steps = 3, s.tangent.backoff_length = 8;
   ale::scenes::WriteCheckpoint(path, c);
   const Checkpoint r = ale::scenes::ReadCheckpoint(path);
@@ -325,9 +327,43 @@ TEST_F(SceneCheckpoint, BridgeAndStaticsBlocksRoundTripBitForBit) {
   ASSERT_EQ(r.statics.history_q.size(), 2u);
   EXPECT_EQ(r.statics.history_q[0], c.statics.history_q[0]);
   EXPECT_EQ(r.statics.history_mu[1], c.statics.history_mu[1]);
+  EXPECT_EQ(r.statics.tangent_uses, 2);
+  EXPECT_EQ(r.statics.tangent_lambda, 0.375);
+  EXPECT_EQ(r.statics.tangent_q, c.statics.tangent_q);
+  EXPECT_EQ(r.statics.tangent_mu, c.statics.tangent_mu);
   EXPECT_EQ(g.tangent.backoff_steps, 3);
   EXPECT_EQ(g.tangent.backoff_length, 8);
   EXPECT_EQ(r.results.size(), 2u);  // what follows the blocks is read in place
+}
+
+// A version-4 file (before statics carried modified Newton's kept matrix) is read as keeping
+// none: its statics block ends after the predictor's states. Made from a version-5 file by
+// cutting the 32 bytes of an empty kept-matrix record (uses −1, λ 0, two empty vectors) out of
+// the payload, right before the back-off block.
+TEST_F(SceneCheckpoint, VersionFourFileIsReadWithoutAStaticsKeptMatrix) {
+  const std::string path = (dir_ / "c.bin").string();
+  Checkpoint c = Sample();
+  c.has_statics = true;
+  c.statics.lambda = 0.5, c.statics.increment = 0.25, c.statics.steps = 2;
+  c.statics.mu = Eigen::VectorXd::Constant(1, 3), c.statics.q_prev = Eigen::VectorXd::Constant(2, 4), c.statics.mu_prev = c.statics.mu;
+  c.ga_backoff_steps = 0x5a5a5a5a, c.ga_backoff_length = 0x3c3c3c3c;
+  ale::scenes::WriteCheckpoint(path, c);
+  std::string all = Slurp(path);
+  std::string record(32, '\0');
+  std::memset(&record[0], 0xff, 8);  // i64 −1
+  std::string backoff(8, '\0');
+  std::memcpy(&backoff[0], &c.ga_backoff_steps, 4), std::memcpy(&backoff[4], &c.ga_backoff_length, 4);
+  const std::size_t at = all.find(record + backoff);
+  ASSERT_NE(at, std::string::npos);
+  all.erase(at, 32);
+  Reseal(&all, 4);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << all;
+  const Checkpoint r = ale::scenes::ReadCheckpoint(path);
+  ASSERT_TRUE(r.has_statics);
+  EXPECT_EQ(r.statics.tangent_uses, -1);
+  EXPECT_EQ(r.statics.mu_prev, c.statics.mu_prev);
+  EXPECT_EQ(r.ga_backoff_length, c.ga_backoff_length);
+  EXPECT_EQ(r.events.size(), 1u);
 }
 
 // A version-3 file (before the kept matrix's back-off and the statics predictor's states) is
@@ -604,24 +640,25 @@ TEST_F(SceneCheckpoint, StaticsResumeEqualsUninterruptedRun) {
   EXPECT_GT(h.statics.cuts, 0);             // 2 elements: some increments are halved before λ = 0.75
   ResumeAndCompare(*this, dir_ / "cant", "cantilever",
                    {{"elements", "2"}, {"load_steps", "4"}, {"adaptive", "true"}, {"tip_force", "0,0,-2e6"}}, "0.3");
+  // Modified Newton keeps its factorisation across increments: the checkpoint says where it was
+  // assembled and `resume` forms it there again (a fresh matrix would change the iterates).
+  const Checkpoint m = ResumeAndCompare(*this, dir_ / "cant_mn", "cantilever",
+                                        {{"elements", "3"}, {"load_steps", "8"}, {"reuse_tangent", "10"},
+                                         {"tip_force", "0,0,-1e6"}, {"output_every", "1"}},
+                                        "0.5");
+  std::printf("static cantilever, modified Newton: checkpoint at lambda = %g keeps a matrix of lambda = %g, %ld solves made\n",
+              m.t, m.statics.tangent_lambda, m.statics.tangent_uses);
+  EXPECT_GE(m.statics.tangent_uses, 1);
+  EXPECT_LT(m.statics.tangent_lambda, m.t + 1e-12);
+  EXPECT_EQ(m.statics.tangent_q.size(), m.statics.q_prev.size());  // the unknowns
 }
 
-// `resume` refuses with status 2 and says why: a directory without a checkpoint, a run of a
-// configuration that writes none (statics with modified Newton), a corrupt checkpoint; so does
-// checkpoint_every on statics with modified Newton.
+// `resume` refuses with status 2 and says why: a directory without a checkpoint, a corrupt
+// checkpoint; nothing is changed then.
 TEST_F(SceneCheckpoint, UnsupportedScenesAndBadCheckpointsAreRefused) {
   std::string err;
-  ASSERT_EQ(RunCli("cantilever", {{"elements", "2"}, {"load_steps", "2"}, {"reuse_tangent", "2"}}, dir_ / "static_mn"), 0);
-  EXPECT_EQ(Cli({"resume", (dir_ / "static_mn").string()}, &err), 2);
-  EXPECT_NE(err.find("scene 'cantilever' cannot be resumed"), std::string::npos) << err;
-
   EXPECT_EQ(Cli({"resume", (dir_ / "nothing").string()}, &err), 2);
   EXPECT_NE(err.find("no checkpoint"), std::string::npos) << err;
-
-  EXPECT_EQ(RunCli("helix", {{"elements", "2"}, {"load_steps", "2"}, {"reuse_tangent", "2"}, {"checkpoint_every", "0.5"}},
-                   dir_ / "static", &err), 2);
-  EXPECT_NE(err.find("'checkpoint_every'"), std::string::npos) << err;
-  EXPECT_NE(err.find("reuse_tangent = 1"), std::string::npos) << err;
 
   // A corrupt bridge checkpoint is refused before anything is touched.
   ASSERT_EQ(RunCli("free_spin", {{"t_end", "0.004"}, {"elements", "1"}, {"checkpoint_every", "0.002"}}, dir_ / "fs"), 0);

@@ -45,6 +45,10 @@ struct Tangent {
   int pattern = -1;
   int uses = 0;          // solves with the current factorisation
   Eigen::VectorXd diag;  // diagonal of the last assembled matrix (Jacobi-scaled residual test)
+  double lambda_now = 0.0;  // the load factor of the solve under way (set by SolveStatic)
+  // where the factorised matrix was assembled (StaticProgress::tangent_*)
+  double lambda = 0.0;
+  Eigen::VectorXd q, mu;
 };
 
 // Newton at a fixed load factor; returns iterations (≥ 0) or −1 on failure (state untouched then).
@@ -106,6 +110,11 @@ int NewtonIterations(DaeSystem& sys, KktSolver& kkt, const NewtonOptions& opt, S
       tan.valid = true;
       tan.pattern = sys.pattern_version();
       tan.uses = 0;
+      if (opt.reuse_tangent > 1) {  // kept beyond this solve: remembered for a checkpoint
+        tan.lambda = tan.lambda_now;
+        tan.q = qt;
+        tan.mu = mt;
+      }
     }
     ++tan.uses;
     Eigen::VectorXd b(n + m);
@@ -215,6 +224,29 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
     res.steps = r->steps;
     res.newton_iterations = r->newton_iterations;
     res.cuts = r->cuts;
+    if (r->tangent_uses >= 0 && opt.newton.reuse_tangent > 1) {
+      // modified Newton's kept matrix, assembled and factorised again where it was
+      ThrowIfNot(r->tangent_q.size() == q.size(), w, "resume->tangent_q size", static_cast<double>(r->tangent_q.size()),
+                 un.c_str());
+      ThrowIfNot(r->tangent_mu.size() == mu.size(), w, "resume->tangent_mu size",
+                 static_cast<double>(r->tangent_mu.size()), mn.c_str());
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(q.size());
+      Eigen::VectorXd rr, phi;
+      double scale = 0.0;
+      sys.SetLoadFactor(r->tangent_lambda);
+      sys.Evaluate(0.0, r->tangent_q, zero, zero, r->tangent_mu, 0.0, 0.0, 1.0, &rr, &phi, &A, &scale);
+      tangent.diag = Diagonal(A, static_cast<int>(q.size()));
+      kkt.set_threads(sys.threads());
+      if (!kkt.Factorize(&A, static_cast<int>(q.size()), sys.pattern_version(), sys.symmetric_tangent()))
+        throw InvalidArgument("ale::SolveStatic: the kept iteration matrix of resume is singular");
+      tangent.valid = true;
+      tangent.pattern = sys.pattern_version();
+      tangent.uses = static_cast<int>(r->tangent_uses);
+      tangent.lambda = r->tangent_lambda;
+      tangent.q = r->tangent_q;
+      tangent.mu = r->tangent_mu;
+      sys.SetLoadFactor(lambda);
+    }
   }
   while (lambda < 1.0 - 1e-14) {
     if (opt.stop_requested && opt.stop_requested()) {
@@ -260,6 +292,7 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
       nopt.residual_tol *= opt.intermediate_loosening;
       nopt.increment_tol *= opt.intermediate_loosening;
     }
+    tangent.lambda_now = lambda + step;
     int iters = NewtonAt(sys, kkt, nopt, A, tangent, predicted.size() ? &predicted : nullptr, &qt, &mt, &why);
     if (iters < 0 && res.steps > 0) {  // retry from the last converged state without the predictor
       res.newton_iterations += opt.newton.max_iterations;
@@ -328,6 +361,12 @@ StaticResult SolveStatic(DaeSystem& sys, const StaticOptions& opt) {
       p.mu = mu;
       p.q_prev = q_prev;
       p.mu_prev = mu_prev;
+      if (tangent.valid && opt.newton.reuse_tangent > 1) {
+        p.tangent_uses = tangent.uses;
+        p.tangent_lambda = tangent.lambda;
+        p.tangent_q = tangent.q;
+        p.tangent_mu = tangent.mu;
+      }
       p.history_lambda = hist_l;
       p.history_q = hist_q;
       p.history_mu = hist_m;

@@ -25,6 +25,13 @@ struct StaticProgress {
   /// oldest first, the most recent (q_prev) last; empty for the secant predictor.
   std::vector<double> history_lambda;
   std::vector<Eigen::VectorXd> history_q, history_mu;
+  /// Modified Newton (newton.reuse_tangent > 1): the iteration matrix kept factorised into the
+  /// next increment — the solves made with it (−1: none kept), and the load factor and iterate
+  /// (q, μ) it was assembled at. A resume assembles and factorises it there again, so that the
+  /// continued stepping repeats the uninterrupted one.
+  long tangent_uses = -1;
+  double tangent_lambda = 0.0;
+  Eigen::VectorXd tangent_q, tangent_mu;
 };
 
 struct StaticOptions {
@@ -54,8 +61,9 @@ struct StaticOptions {
   /// Called after every converged increment (after on_step) with the stepping's progress.
   std::function<void(const StaticProgress&)> on_progress;
   /// Continue a stepping from `resume` (the system's state is its converged one at resume->lambda)
-  /// instead of starting at λ = 0. With modified Newton (newton.reuse_tangent > 1) the first
-  /// increment forms a fresh iteration matrix, so only full Newton repeats the uninterrupted run.
+  /// instead of starting at λ = 0; with modified Newton the kept iteration matrix is formed again
+  /// where it was (StaticProgress::tangent_*), so the continued stepping repeats the
+  /// uninterrupted one.
   const StaticProgress* resume = nullptr;
   void Validate() const;
 };
