@@ -18,6 +18,7 @@
 #include "ale/model.hpp"
 #include "ale/newton.hpp"
 #include "ale/static_solver.hpp"
+#include "../plugin/src/block_tridiagonal_lu.hpp"
 
 namespace {
 
@@ -135,7 +136,7 @@ TEST(BlockLU, MatchesSparseLUOnThePendulumIterationMatrix) {
   std::string be_block, be_lu;
   const Eigen::VectorXd x_block = Solve(LinearSolverKind::kBlockLU, A, n, b, true, &be_block);
   const Eigen::VectorXd x_lu = Solve(LinearSolverKind::kSparseLU, A, n, b, true, &be_lu);
-  EXPECT_EQ(be_block, "blocklu");
+  EXPECT_EQ(be_block, "blocklu-cholesky");  // symmetric positive definite: the block Cholesky
   // Two backward-stable solvers agree in x only to κ·ε, and κ₂ of this iteration matrix
   // (symmetric positive definite: mass + h²β·stiffness) is 1.1e6, so κ·ε = 2.4e-10: the former
   // fixed bound 1e-11 was below that worst case (it passed by a margin of 130, the measured
@@ -268,6 +269,85 @@ TEST(BlockLU, FallsBackWhenTheBottomEliminationMeetsASingularBlock) {
   EXPECT_STREQ(s.last_backend(), "sparselu");
   const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(N, 1.0, 2.0);
   EXPECT_LT((s.Solve(A * x0) - x0).lpNorm<Eigen::Infinity>(), 1e-13);
+}
+
+// A symmetric band matrix of 300 unknowns (bandwidth 3: 100 levels of 3), diagonal `d` ± 1,
+// off-diagonals in [−1, 1].
+SparseMatrix SymmetricBand(double d, unsigned seed) {
+  const int N = 300;
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  ale::Triplets t;
+  for (int i = 0; i < N; ++i) {
+    t.emplace_back(i, i, (i % 2 ? d : std::abs(d)) + U(gen));
+    for (int k = 1; k <= 3 && i + k < N; ++k) {
+      const double a = U(gen);
+      t.emplace_back(i, i + k, a);
+      t.emplace_back(i + k, i, a);
+    }
+  }
+  SparseMatrix A(N, N);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  return A;
+}
+
+TEST(BlockLU, SymmetricPositiveDefiniteTakesTheBlockCholeskyTheSameForAnyThreadCount) {
+  // Told symmetric, the twisted elimination factorises C Cᵀ (lower triangles only): A⁻¹ b to
+  // round-off, bit for bit the same in one thread and two.
+  const SparseMatrix A = SymmetricBand(8.0, 5);
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(A.rows(), -1.0, 2.0);
+  const Eigen::VectorXd b = A * x0;
+  ale::LinearSolver one(LinearSolverKind::kBlockLU), two(LinearSolverKind::kBlockLU);
+  two.set_threads(2);
+  ASSERT_TRUE(one.Factorize(A, 1, true));
+  ASSERT_TRUE(two.Factorize(A, 1, true));
+  EXPECT_STREQ(one.last_backend(), "blocklu-cholesky");
+  EXPECT_STREQ(two.last_backend(), "blocklu-cholesky");
+  const Eigen::VectorXd x1 = one.Solve(b), x2 = two.Solve(b);
+  EXPECT_LT((x1 - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_EQ((x1 - x2).lpNorm<Eigen::Infinity>(), 0.0);
+  // The same solver object goes back to the LU when not told symmetric.
+  ASSERT_TRUE(one.Factorize(A, 1, false));
+  EXPECT_STREQ(one.last_backend(), "blocklu");
+  EXPECT_LT((one.Solve(b) - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+TEST(BlockLU, SymmetricIndefiniteFallsBackToTheBlockLU) {
+  // Diagonal +8 / −8 alternating: symmetric, non-singular, not definite.
+  const SparseMatrix A = SymmetricBand(-8.0, 6);
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(A.rows(), 1.0, 3.0);
+  ale::LinearSolver s(LinearSolverKind::kBlockLU);
+  ASSERT_TRUE(s.Factorize(A, 1, true));
+  EXPECT_STREQ(s.last_backend(), "blocklu");
+  EXPECT_LT((s.Solve(A * x0) - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+TEST(BlockLU, LevelsAreTheNodeLayersOfABeam) {
+  // A search from the root's first coordinate would put the rest of the root layer into the
+  // next layer's level (1, 89, 48, ...); the levels are the node layers instead: the root
+  // layer's 42 unknowns (two pinned nodes), then 48 per layer.
+  ale::Model m;
+  AddBeam(&m, 0.5, 0.1, 8, {2e6, 0.3, 7800});
+  const ale::BoxMesh& mesh = m.mesh(0);
+  m.PinNode(0, mesh.node(0, mesh.ny(), 0));
+  m.PinNode(0, mesh.node(mesh.nx(), mesh.ny(), 0));
+  m.Finalize();
+  Eigen::VectorXd q, v, a, r, phi;
+  m.GetState(&q, &v, &a);
+  SparseMatrix A;
+  double scale;
+  m.Evaluate(0.0, q, v, a, Eigen::VectorXd(), 1.0, 0.0, 1e-6, &r, &phi, &A, &scale);
+  ale::detail::BlockTridiagonalLU lu;
+  ASSERT_TRUE(lu.Analyze(A));
+  EXPECT_EQ(lu.num_levels(), 9);
+  EXPECT_EQ(lu.max_level(), 48);
+  ASSERT_TRUE(lu.Factorize(A, 1, m.symmetric_tangent()));
+  EXPECT_TRUE(lu.cholesky());
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(A.rows(), -1.0, 1.0);
+  const Eigen::VectorXd b = A * x0;
+  const Eigen::VectorXd xd = Eigen::MatrixXd(A).partialPivLu().solve(b);
+  EXPECT_LT((lu.Solve(b) - xd).norm(), 1e-9 * xd.norm());
 }
 
 TEST(LinearSolver, ParsesBlockLU) {

@@ -38,7 +38,11 @@ class BlockTridiagonalLU {
   bool Analyze(const SparseMatrix& A, int max_level = 512);
   /// Numeric factorisation of A (same pattern as analysed). False if a block is singular.
   /// threads ≥ 2 runs the two halves of the twisted elimination concurrently (OpenMP).
-  bool Factorize(const SparseMatrix& A, int threads = 1);
+  /// `symmetric`: A is symmetric (only its lower triangle is read then) and probably positive
+  /// definite: a block Cholesky is tried first, the LU taken if a block is not definite.
+  bool Factorize(const SparseMatrix& A, int threads = 1, bool symmetric = false);
+  /// The last successful factorisation was the block Cholesky.
+  bool cholesky() const { return cholesky_; }
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
   int num_levels() const { return static_cast<int>(size_.size()); }
   int max_level() const;
@@ -52,9 +56,15 @@ class BlockTridiagonalLU {
   std::vector<int> size_;
   /// Eliminates levels [k0, k1) of one end; false (and *bad = the level) on a singular block.
   bool Sweep(bool from_top, int* bad);
+  /// The same for the block Cholesky: C_k C_kᵀ = S_k, X_k = W_k = C_k⁻¹ L_{k+1}ᵀ above the
+  /// middle, V_k = C_k⁻¹ L_k below it; false if a block is not positive definite.
+  bool SweepCholesky(bool from_top);
+  void LoadValues(const SparseMatrix& A);
   std::vector<Eigen::MatrixXd> D_, U_, L_, X_;  // D_k (S_k / T_k / M after factorising), U_k, L_k, X_k or Y_k
   int mid_ = 0;
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu_;
+  std::vector<Eigen::LLT<Eigen::MatrixXd, Eigen::Lower>> llt_;
+  bool cholesky_ = false;
   /// Where the non-zeros of A go, as runs: values [src, src + len) of A to dst .. dst + len − 1
   /// (a column of A in one level is a contiguous piece of a block column).
   struct CopyRun {

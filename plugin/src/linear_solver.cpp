@@ -71,9 +71,9 @@ bool LinearSolver::Factorize(const SparseMatrix& A, int pattern_version, bool sy
       impl_->block_version = pattern_version;
       ++symbolic_count_;
     }
-    if (impl_->block_ok && impl_->block.Factorize(A, threads_)) {
+    if (impl_->block_ok && impl_->block.Factorize(A, threads_, symmetric)) {
       used_block_ = true;
-      last_backend_ = "blocklu";
+      last_backend_ = impl_->block.cholesky() ? "blocklu-cholesky" : "blocklu";
       return true;
     }
     // levels too wide or a singular diagonal block: general sparse LU below

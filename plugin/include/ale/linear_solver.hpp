@@ -18,8 +18,11 @@ enum class LinearSolverKind {
   kCholmod,    ///< SuiteSparse CHOLMOD LDLᵀ: symmetric matrices only (no ALE terms, no non-symmetric loads)
   /// Block-tridiagonal LU over the level sets of a breadth-first search of the matrix graph
   /// (for a beam: one level per node layer, the end plate and its multipliers the last levels);
-  /// dense partial-pivoting LU of each diagonal block, no fill outside the blocks. Falls back to
-  /// SparseLU when a level is wider than 512 or a diagonal block is numerically singular.
+  /// dense partial-pivoting LU of each diagonal block, no fill outside the blocks. For a matrix
+  /// the caller says is symmetric (Factorize's `symmetric`: a symmetric tangent without
+  /// multipliers) a block Cholesky of its lower triangle instead, half the work, and the LU if a
+  /// block is not positive definite. Falls back to SparseLU when a level is wider than 512 or a
+  /// diagonal block is numerically singular.
   kBlockLU,
 };
 
@@ -35,8 +38,8 @@ class LinearSolver {
   LinearSolver& operator=(const LinearSolver&) = delete;
 
   /// Factorises A (symbolic analysis only when `pattern_version` differs from the last one).
-  /// `symmetric` tells kAuto that A is symmetric (it then tries Cholesky and falls back to LU
-  /// when A is not positive definite). Returns false if the matrix is numerically singular.
+  /// `symmetric` tells kAuto and kBlockLU that A is symmetric (they then try Cholesky and fall
+  /// back to LU when A is not positive definite). Returns false if the matrix is numerically singular.
   bool Factorize(const SparseMatrix& A, int pattern_version, bool symmetric = false);
   /// The backend the last factorisation used (kAuto resolves to kCholmod... or kSparseLU).
   const char* last_backend() const { return last_backend_; }
