@@ -1,5 +1,7 @@
 #include "block_tridiagonal_lu.hpp"
 
+#include "dense_block.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -132,46 +134,50 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   }
   mid_ = K >= kMinTwistedLevels ? K / 2 : K - 1;
   D_.resize(K);
-  U_.resize(K);
-  L_.resize(K);
   X_.resize(K);
-  lu_.resize(K);
-  llt_.resize(K);
+  H_.resize(K);
+  piv_.resize(K);
   cholesky_ = false;
   for (int k = 0; k < K; ++k) {
     D_[k].setZero(size_[k], size_[k]);
-    U_[k].setZero(size_[k], k + 1 < K ? size_[k + 1] : 0);
-    // X_k = S_k⁻¹ U_k above the middle, Y_k = T_k⁻¹ L_k below it.
-    if (k < mid_) X_[k].setZero(size_[k], size_[k + 1]);
-    else if (k > mid_) X_[k].setZero(size_[k], size_[k - 1]);
-    L_[k].setZero(size_[k], k > 0 ? size_[k - 1] : 0);
-    lu_[k] = Eigen::PartialPivLU<Eigen::MatrixXd>(size_[k]);
-    llt_[k] = Eigen::LLT<Eigen::MatrixXd, Eigen::Lower>(size_[k]);
+    // The coupling of level k to its neighbour towards the middle (k + 1 above it, k − 1 below).
+    const int nb = k < mid_ ? size_[k + 1] : k > mid_ ? size_[k - 1] : 0;
+    X_[k].setZero(nb, size_[k]);
+    H_[k].setZero(nb, size_[k]);
+    piv_[k].assign(size_[k], 0);
   }
-  // Each non-zero's place in the blocks, grouped into runs of consecutive places.
-  runs_.clear();
-  std::vector<long> covered(K, 0);
+  // Each non-zero's place in its block (D_k, U_k: rows of level k and columns of level k + 1,
+  // L_k: rows of k, columns of k − 1), as runs of consecutive rows of one block column. The
+  // blocks are read from A level by level as the elimination reaches them (no copy of the
+  // whole matrix first).
+  D_runs_.assign(K, {});
+  U_runs_.assign(K, {});
+  L_runs_.assign(K, {});
+  std::vector<long> cD(K, 0), cU(K, 0), cL(K, 0);
   // (A is compressed: Model and KktSolver keep it so.)
   for (int j = 0; j < N; ++j)
     for (long p = A.outerIndexPtr()[j]; p < A.outerIndexPtr()[j + 1]; ++p) {
       const int i = A.innerIndexPtr()[p];
       const int li = level[i], lj = level[j];
-      double* dest;
-      if (li == lj) {
-        dest = &D_[li](pos[i], pos[j]);
-        ++covered[li];
-      } else if (lj == li + 1) {
-        dest = &U_[li](pos[i], pos[j]);
-      } else {
-        dest = &L_[li](pos[i], pos[j]);  // lj == li − 1 (BFS levels)
-      }
-      if (!runs_.empty() && runs_.back().src + runs_.back().len == p && runs_.back().dst + runs_.back().len == dest)
-        ++runs_.back().len;
+      std::vector<BlockRun>* runs;
+      if (li == lj) runs = &D_runs_[li], ++cD[li];
+      else if (lj == li + 1) runs = &U_runs_[li], ++cU[li];
+      else runs = &L_runs_[li], ++cL[li];  // lj == li − 1 (BFS levels)
+      const int r = pos[i], c = pos[j];
+      if (!runs->empty() && runs->back().src + runs->back().len == p && runs->back().col == c &&
+          runs->back().row + runs->back().len == r)
+        ++runs->back().len;
       else
-        runs_.push_back({p, dest, 1});
+        runs->push_back({p, r, c, 1});
     }
-  zero_D_.resize(K);
-  for (int k = 0; k < K; ++k) zero_D_[k] = covered[k] < static_cast<long>(size_[k]) * size_[k];
+  D_full_.resize(K);
+  U_full_.resize(K);
+  L_full_.resize(K);
+  for (int k = 0; k < K; ++k) {
+    D_full_[k] = cD[k] == static_cast<long>(size_[k]) * size_[k];
+    U_full_[k] = k + 1 < K && cU[k] == static_cast<long>(size_[k]) * size_[k + 1];
+    L_full_[k] = k > 0 && cL[k] == static_cast<long>(size_[k]) * size_[k - 1];
+  }
   nnz_ = A.nonZeros();
   if (std::getenv("ALE_DEBUG_BLOCKLU")) {
     std::fprintf(stderr, "blocklu: %d levels:", K);
@@ -181,194 +187,182 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   return true;
 }
 
-namespace {
-
-// Factorises block D (partial pivoting) into lu; false if its smallest pivot is below 1e-13
-// of its largest entry.
-bool FactorBlock(const Eigen::MatrixXd& D, Eigen::PartialPivLU<Eigen::MatrixXd>* lu) {
-  const double scale = D.cwiseAbs().maxCoeff();
-  lu->compute(D);
-  const double pivot = lu->matrixLU().diagonal().cwiseAbs().minCoeff();
-  return pivot > 1e-13 * scale;
+// Block `runs` of A (rows × cols) into M, or its transpose (cols × rows); zeroed first where A's
+// pattern does not cover it.
+void BlockTridiagonalLU::LoadBlock(const std::vector<BlockRun>& runs, bool full, int rows, int cols, bool transpose,
+                                   Eigen::MatrixXd* M) const {
+  if (transpose) M->resize(cols, rows);
+  else M->resize(rows, cols);
+  if (!full) M->setZero();
+  const double* val = values_;
+  double* m = M->data();
+  const long ld = M->rows();
+  for (const BlockRun& r : runs) {
+    const double* src = val + r.src;
+    if (!transpose) {
+      std::copy(src, src + r.len, m + r.row + r.col * ld);
+    } else {
+      double* dst = m + r.col + r.row * ld;
+      for (int t = 0; t < r.len; ++t) dst[t * ld] = src[t];
+    }
+  }
 }
 
-}  // namespace
+void BlockTridiagonalLU::LoadDiagonal(int k) { LoadBlock(D_runs_[k], D_full_[k], size_[k], size_[k], false, &D_[k]); }
 
-bool BlockTridiagonalLU::Sweep(bool from_top, int* bad) {
-  const int K = num_levels();
-  if (from_top) {
-    for (int k = 0; k < mid_; ++k) {
-      if (!FactorBlock(D_[k], &lu_[k])) {
-        *bad = k;
-        return false;
-      }
-      X_[k] = lu_[k].solve(U_[k]);
-      D_[k + 1].noalias() -= L_[k + 1] * X_[k];  // level mid_ is only touched by this sweep ...
-    }
+// One level of the LU sweep: S = D_[k] factorised in place (P S = L_s U_s), and with B the
+// block coupling it to the next level n of the sweep (L_{k+1} above the middle, U_{k−1} below
+// it) and C the block the other way (U_k above, L_k below):
+//   G = B U_s⁻¹ (X_[k]),  Hᵀ = (L_s⁻¹ P C)ᵀ (H_[k]),  D_[n] −= G H  (D_[n] read from A first).
+bool BlockTridiagonalLU::EliminateLU(int k, int next, bool update) {
+  const int n = size_[k], m = size_[next];
+  Eigen::MatrixXd& S = D_[k];
+  if (!dense::LU(n, S.data(), n, piv_[k].data())) return false;
+  if (next > k) {
+    LoadBlock(L_runs_[next], L_full_[next], m, n, false, &X_[k]);
+    LoadBlock(U_runs_[k], U_full_[k], n, m, true, &H_[k]);
   } else {
-    for (int k = K - 1; k > mid_; --k) {
-      if (!FactorBlock(D_[k], &lu_[k])) {
-        *bad = k;
-        return false;
-      }
-      X_[k] = lu_[k].solve(L_[k]);
-      if (k - 1 > mid_) D_[k - 1].noalias() -= U_[k - 1] * X_[k];  // ... and this one stops before it
-    }
+    LoadBlock(U_runs_[next], U_full_[next], m, n, false, &X_[k]);
+    LoadBlock(L_runs_[k], L_full_[k], n, m, true, &H_[k]);
+  }
+  dense::TrsmRight(m, n, S.data(), n, false, false, X_[k].data(), m);
+  dense::PermuteColumns(m, n, piv_[k].data(), H_[k].data(), m);
+  dense::TrsmRight(m, n, S.data(), n, true, true, H_[k].data(), m);
+  if (update) {
+    LoadDiagonal(next);
+    D_[next].noalias() -= X_[k] * H_[k].transpose();
   }
   return true;
 }
 
-namespace {
-
-// Cholesky factor of the lower triangle of D; false unless D is positive definite with its
-// smallest pivot above 1e-13 of its largest diagonal entry.
-bool CholeskyBlock(const Eigen::MatrixXd& D, Eigen::LLT<Eigen::MatrixXd, Eigen::Lower>* llt) {
-  const double scale = D.diagonal().cwiseAbs().maxCoeff();
-  llt->compute(D);
-  if (llt->info() != Eigen::Success) return false;
-  const double pivot = llt->matrixLLT().diagonal().minCoeff();
-  return pivot * pivot > 1e-13 * scale;
-}
-
-}  // namespace
-
-bool BlockTridiagonalLU::SweepCholesky(bool from_top) {
-  const int K = num_levels();
-  using Eigen::Lower;
-  if (from_top) {
-    for (int k = 0; k < mid_; ++k) {
-      if (!CholeskyBlock(D_[k], &llt_[k])) return false;
-      X_[k] = L_[k + 1].transpose();  // W_k = C_k⁻¹ A_{k,k+1}, A_{k,k+1} = L_{k+1}ᵀ
-      llt_[k].matrixL().solveInPlace(X_[k]);
-      D_[k + 1].selfadjointView<Lower>().rankUpdate(X_[k].transpose(), -1.0);
-    }
-  } else {
-    for (int k = K - 1; k > mid_; --k) {
-      if (!CholeskyBlock(D_[k], &llt_[k])) return false;
-      X_[k] = L_[k];  // V_k = C_k⁻¹ L_k
-      llt_[k].matrixL().solveInPlace(X_[k]);
-      if (k - 1 > mid_) D_[k - 1].selfadjointView<Lower>().rankUpdate(X_[k].transpose(), -1.0);
-    }
+// The same for the block Cholesky: S = C_s C_sᵀ in place, Y = B C_s⁻ᵀ (X_[k]) with B the lower
+// triangle's coupling block (L_{k+1} above the middle, L_kᵀ below it), D_[n] −= Y Yᵀ (lower).
+bool BlockTridiagonalLU::EliminateCholesky(int k, int next, bool update) {
+  const int n = size_[k], m = size_[next];
+  Eigen::MatrixXd& S = D_[k];
+  if (!dense::Cholesky(n, S.data(), n)) return false;
+  if (next > k) LoadBlock(L_runs_[next], L_full_[next], m, n, false, &X_[k]);
+  else LoadBlock(L_runs_[k], L_full_[k], n, m, true, &X_[k]);
+  dense::TrsmRight(m, n, S.data(), n, true, false, X_[k].data(), m);
+  if (update) {
+    LoadDiagonal(next);
+    D_[next].selfadjointView<Eigen::Lower>().rankUpdate(X_[k], -1.0);
   }
   return true;
 }
 
-void BlockTridiagonalLU::LoadValues(const SparseMatrix& A) {
-  // U_k and L_k hold only pattern entries (overwritten below); D_k was overwritten by S_k:
-  // zeroed where the pattern does not cover it.
-  for (int k = 0; k < num_levels(); ++k)
-    if (zero_D_[k]) D_[k].setZero();
-  const double* val = A.valuePtr();
-  for (const CopyRun& r : runs_) std::copy(val + r.src, val + r.src + r.len, r.dst);
+bool BlockTridiagonalLU::Sweep(bool from_top, bool cholesky, int* bad) {
+  const int K = num_levels();
+  if (from_top) {
+    if (mid_ > 0) LoadDiagonal(0);
+    for (int k = 0; k < mid_; ++k) {  // level mid_ is read and updated by this sweep ...
+      const bool ok = cholesky ? EliminateCholesky(k, k + 1, true) : EliminateLU(k, k + 1, true);
+      if (!ok) {
+        *bad = k;
+        return false;
+      }
+    }
+  } else {
+    if (mid_ < K - 1) LoadDiagonal(K - 1);
+    for (int k = K - 1; k > mid_; --k) {  // ... and this one stops before it
+      const bool update = k - 1 > mid_;
+      const bool ok = cholesky ? EliminateCholesky(k, k - 1, update) : EliminateLU(k, k - 1, update);
+      if (!ok) {
+        *bad = k;
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 bool BlockTridiagonalLU::Factorize(const SparseMatrix& A, int threads, bool symmetric) {
   if (nnz_ != A.nonZeros()) return false;
   const int K = num_levels();
   const bool two = threads > 1 && mid_ > 0 && mid_ < K - 1;
-  LoadValues(A);
-  if (symmetric) {
-    // Block Cholesky of the lower triangle (half the work of the LU); a block that is not
-    // positive definite sends the whole matrix to the LU below.
+  values_ = A.valuePtr();
+  // Symmetric: the block Cholesky of the lower triangle (half the work of the LU) first; a
+  // block that is not positive definite sends the whole matrix to the LU (which reads the
+  // blocks from A again).
+  for (const bool cholesky : {true, false}) {
+    if (cholesky && !symmetric) continue;
     bool ok_top = true, ok_bottom = true;
+    int bad_top = -1, bad_bottom = -1;
     if (two) {
 #pragma omp parallel sections num_threads(2)
       {
 #pragma omp section
-        ok_top = SweepCholesky(true);
+        ok_top = Sweep(true, cholesky, &bad_top);
 #pragma omp section
-        ok_bottom = SweepCholesky(false);
+        ok_bottom = Sweep(false, cholesky, &bad_bottom);
       }
     } else {
-      ok_top = SweepCholesky(true);
-      ok_bottom = ok_top && SweepCholesky(false);
+      ok_top = Sweep(true, cholesky, &bad_top);
+      ok_bottom = ok_top && Sweep(false, cholesky, &bad_bottom);
     }
-    if (ok_top && ok_bottom) {
-      if (mid_ + 1 < K) D_[mid_].selfadjointView<Eigen::Lower>().rankUpdate(X_[mid_ + 1].transpose(), -1.0);
-      if (CholeskyBlock(D_[mid_], &llt_[mid_])) {
-        cholesky_ = true;
-        return true;
+    int bad = !ok_top ? bad_top : !ok_bottom ? bad_bottom : -1;
+    if (bad < 0) {
+      Eigen::MatrixXd& M = D_[mid_];
+      const int n = size_[mid_];
+      if (mid_ == 0) LoadDiagonal(0);  // (no top sweep read it)
+      if (cholesky) {
+        if (mid_ + 1 < K) M.selfadjointView<Eigen::Lower>().rankUpdate(X_[mid_ + 1], -1.0);
+        if (!dense::Cholesky(n, M.data(), n)) bad = mid_;
+      } else {
+        if (mid_ + 1 < K) M.noalias() -= X_[mid_ + 1] * H_[mid_ + 1].transpose();
+        if (!dense::LU(n, M.data(), n, piv_[mid_].data())) bad = mid_;
       }
     }
-    if (std::getenv("ALE_DEBUG_BLOCKLU")) std::fprintf(stderr, "blocklu: not positive definite, LU instead\n");
-    LoadValues(A);
-  }
-  cholesky_ = false;
-  bool ok_top = true, ok_bottom = true;
-  int bad_top = -1, bad_bottom = -1;
-  if (two) {
-#pragma omp parallel sections num_threads(2)
-    {
-#pragma omp section
-      ok_top = Sweep(true, &bad_top);
-#pragma omp section
-      ok_bottom = Sweep(false, &bad_bottom);
+    if (bad < 0) {
+      cholesky_ = cholesky;
+      return true;
     }
-  } else {
-    ok_top = Sweep(true, &bad_top);
-    ok_bottom = ok_top && Sweep(false, &bad_bottom);
-  }
-  int bad = !ok_top ? bad_top : !ok_bottom ? bad_bottom : -1;
-  if (bad < 0) {
-    if (mid_ + 1 < K) D_[mid_].noalias() -= U_[mid_] * X_[mid_ + 1];
-    if (!FactorBlock(D_[mid_], &lu_[mid_])) bad = mid_;
-  }
-  if (bad >= 0) {
     if (std::getenv("ALE_DEBUG_BLOCKLU"))
-      std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): singular block\n", bad, K, size_[bad], mid_);
-    return false;
+      std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): %s\n", bad, K, size_[bad], mid_,
+                   cholesky ? "not positive definite, LU instead" : "singular block");
   }
-  return true;
+  return false;
 }
 
 Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
   const int K = num_levels(), N = static_cast<int>(perm_.size());
-  Eigen::VectorXd g(N), t;
+  Eigen::VectorXd g(N);
   for (int p = 0; p < N; ++p) g[p] = b[perm_[p]];
   const auto seg = [&](int k) { return g.segment(start_[k], size_[k]); };
-  if (cholesky_) {
-    // A = C Cᵀ in the twisted order: forward y_k = C_k⁻¹ (b_k − W_{k−1}ᵀ y_{k−1}) above the
-    // middle, y_k = C_k⁻¹ (b_k − V_{k+1}ᵀ y_{k+1}) below it; the middle solved whole; back
-    // x_k = C_k⁻ᵀ (y_k − W_k x_{k+1}) above, x_k = C_k⁻ᵀ (y_k − V_k x_{k−1}) below.
-    for (int k = 0; k < mid_; ++k) {
-      if (k > 0) seg(k).noalias() -= X_[k - 1].transpose() * seg(k - 1);
-      llt_[k].matrixL().solveInPlace(seg(k));
-    }
-    for (int k = K - 1; k > mid_; --k) {
-      if (k + 1 < K) seg(k).noalias() -= X_[k + 1].transpose() * seg(k + 1);
-      llt_[k].matrixL().solveInPlace(seg(k));
-    }
-    if (mid_ > 0) seg(mid_).noalias() -= X_[mid_ - 1].transpose() * seg(mid_ - 1);
-    if (mid_ + 1 < K) seg(mid_).noalias() -= X_[mid_ + 1].transpose() * seg(mid_ + 1);
-    llt_[mid_].solveInPlace(seg(mid_));
-    for (int k = mid_ - 1; k >= 0; --k) {
-      seg(k).noalias() -= X_[k] * seg(k + 1);
-      llt_[k].matrixU().solveInPlace(seg(k));
-    }
-    for (int k = mid_ + 1; k < K; ++k) {
-      seg(k).noalias() -= X_[k] * seg(k - 1);
-      llt_[k].matrixU().solveInPlace(seg(k));
-    }
-  } else {
-    // Forward elimination from both ends: g_k ← S_k⁻¹ (g_k − L_k g_{k−1}) above the middle,
-    // g_k ← T_k⁻¹ (g_k − U_k g_{k+1}) below it; then the middle level.
-    for (int k = 0; k < mid_; ++k) {
-      t = seg(k);
-      if (k > 0) t.noalias() -= L_[k] * seg(k - 1);
-      seg(k) = lu_[k].solve(t);
-    }
-    for (int k = K - 1; k > mid_; --k) {
-      t = seg(k);
-      if (k + 1 < K) t.noalias() -= U_[k] * seg(k + 1);
-      seg(k) = lu_[k].solve(t);
-    }
-    t = seg(mid_);
-    if (mid_ > 0) t.noalias() -= L_[mid_] * seg(mid_ - 1);
-    if (mid_ + 1 < K) t.noalias() -= U_[mid_] * seg(mid_ + 1);
-    seg(mid_) = lu_[mid_].solve(t);
-    // Back substitution outwards from the middle.
-    for (int k = mid_ - 1; k >= 0; --k) seg(k).noalias() -= X_[k] * seg(k + 1);
-    for (int k = mid_ + 1; k < K; ++k) seg(k).noalias() -= X_[k] * seg(k - 1);
+  // Forward from both ends towards the middle: g_k −= X_j g_j from the level j before it in its
+  // sweep, then g_k ← C_k⁻¹ g_k (Cholesky) or L_k⁻¹ P_k g_k (LU); the middle level solved whole;
+  // back outwards: g_k ← C_k⁻ᵀ (g_k − Y_kᵀ g_j) or U_k⁻¹ (g_k − H_k g_j) with j its neighbour
+  // towards the middle (X_k = Y_k or G_k, H_[k] = H_kᵀ).
+  const auto forward = [&](int k) {
+    const int n = size_[k];
+    if (cholesky_) dense::CholeskyForward(n, D_[k].data(), n, seg(k).data());
+    else dense::LUForward(n, D_[k].data(), n, piv_[k].data(), seg(k).data());
+  };
+  const auto backward = [&](int k) {
+    const int n = size_[k];
+    if (cholesky_) dense::CholeskyBackward(n, D_[k].data(), n, seg(k).data());
+    else dense::LUBackward(n, D_[k].data(), n, seg(k).data());
+  };
+  const std::vector<Eigen::MatrixXd>& Bk = cholesky_ ? X_ : H_;  // the back substitution's blocks
+  for (int k = 0; k < mid_; ++k) {
+    if (k > 0) seg(k).noalias() -= X_[k - 1] * seg(k - 1);
+    forward(k);
+  }
+  for (int k = K - 1; k > mid_; --k) {
+    if (k + 1 < K) seg(k).noalias() -= X_[k + 1] * seg(k + 1);
+    forward(k);
+  }
+  if (mid_ > 0) seg(mid_).noalias() -= X_[mid_ - 1] * seg(mid_ - 1);
+  if (mid_ + 1 < K) seg(mid_).noalias() -= X_[mid_ + 1] * seg(mid_ + 1);
+  forward(mid_);
+  backward(mid_);
+  for (int k = mid_ - 1; k >= 0; --k) {
+    seg(k).noalias() -= Bk[k].transpose() * seg(k + 1);
+    backward(k);
+  }
+  for (int k = mid_ + 1; k < K; ++k) {
+    seg(k).noalias() -= Bk[k].transpose() * seg(k - 1);
+    backward(k);
   }
   Eigen::VectorXd x(N);
   for (int p = 0; p < N; ++p) x[perm_[p]] = g[p];

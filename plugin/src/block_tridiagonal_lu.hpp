@@ -1,21 +1,27 @@
 // Block-tridiagonal LU of a sparse matrix whose graph is "long and thin" (a beam of node layers).
 //
-// Analysis: a breadth-first search of the graph of A + Aᵀ from the first unknown (the root of
-// the first body) sorts the unknowns into levels; by construction an entry (i, j) joins levels
-// that differ by at most one, so in level order A is block tridiagonal with
+// Analysis: a breadth-first search of the graph of A + Aᵀ sorts the unknowns into levels; by
+// construction an entry (i, j) joins levels that differ by at most one, so in level order A is
+// block tridiagonal with
 //   A = [D_0 U_0; L_1 D_1 U_1; ...; L_K D_K].
-// For a beam a level is one node layer (48 coordinates), and the end plate's multipliers and
-// coordinates are the last levels. Numeric factorisation (block Thomas algorithm):
-//   S_0 = D_0,  X_k = S_k⁻¹ U_k,  S_{k+1} = D_{k+1} − L_{k+1} X_k,
-// with a dense partial-pivoting LU of every S_k: ≈ 4.7 n_k³ flop per level and no fill outside
-// the blocks (a general sparse LU of the helix spends most of its time on symbolic work for the
-// same band).
+// Two searches are made, from the first unknown and from the set farthest from it, and the
+// cheaper level structure is kept: for a beam a level is then one node layer (48 coordinates),
+// and the end plate's multipliers and coordinates join the last level. Numeric factorisation
+// (block Thomas algorithm): S_0 = D_0, S_{k+1} = D_{k+1} − L_{k+1} S_k⁻¹ U_k, with a dense
+// partial-pivoting LU P S_k = L_s U_s of every S_k (≈ 4.7 n_k³ flop per level, no fill outside
+// the blocks; a general sparse LU of the helix spends most of its time on symbolic work for the
+// same band), kept as G_k = L_{k+1} U_s⁻¹ and H_k = L_s⁻¹ P U_k, S_{k+1} = D_{k+1} − G_k H_k.
+// For a matrix the caller calls symmetric (Factorize's `symmetric`), a block Cholesky of the
+// lower triangle instead, half the work: S_k = C_k C_kᵀ, Y_k = L_{k+1} C_k⁻ᵀ,
+// S_{k+1} = D_{k+1} − Y_k Y_kᵀ; the LU if a block is not positive definite. The dense kernels are
+// those of dense_block.hpp; the blocks are read from A level by level as the elimination
+// reaches them.
 //
 // Twisted order ("burn at both ends"): the chain is eliminated from both ends towards a middle
 // level m, so that two threads can take one half each —
-//   top:    S_0 = D_0,          X_k = S_k⁻¹ U_k,  S_{k+1} = D_{k+1} − L_{k+1} X_k      (k < m),
-//   bottom: T_{K−1} = D_{K−1},  Y_k = T_k⁻¹ L_k,  T_{k−1} = D_{k−1} − U_{k−1} Y_k      (k > m),
-//   middle: M = D_m − L_m X_{m−1} − U_m Y_{m+1}.
+//   top:    S_0 = D_0,          S_{k+1} = D_{k+1} − L_{k+1} S_k⁻¹ U_k      (k < m),
+//   bottom: T_{K−1} = D_{K−1},  T_{k−1} = D_{k−1} − U_{k−1} T_k⁻¹ L_k      (k > m),
+//   middle: M = D_m − L_m S_{m−1}⁻¹ U_{m−1} − U_m T_{m+1}⁻¹ L_{m+1}.
 // The order is the same for every thread count (the results are too); with fewer than
 // kMinTwistedLevels levels m = K − 1 (the plain forward chain). There is no pivoting between
 // levels: a numerically singular block (relative pivot below 1e-13) makes Factorize return
@@ -54,26 +60,31 @@ class BlockTridiagonalLU {
   std::vector<int> perm_;    // level order → original index
   std::vector<int> start_;   // first position of each level in level order (num_levels + 1)
   std::vector<int> size_;
-  /// Eliminates levels [k0, k1) of one end; false (and *bad = the level) on a singular block.
-  bool Sweep(bool from_top, int* bad);
-  /// The same for the block Cholesky: C_k C_kᵀ = S_k, X_k = W_k = C_k⁻¹ L_{k+1}ᵀ above the
-  /// middle, V_k = C_k⁻¹ L_k below it; false if a block is not positive definite.
-  bool SweepCholesky(bool from_top);
-  void LoadValues(const SparseMatrix& A);
-  std::vector<Eigen::MatrixXd> D_, U_, L_, X_;  // D_k (S_k / T_k / M after factorising), U_k, L_k, X_k or Y_k
-  int mid_ = 0;
-  std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu_;
-  std::vector<Eigen::LLT<Eigen::MatrixXd, Eigen::Lower>> llt_;
+  /// Eliminates the levels of one end (LU or Cholesky); false (and *bad = the level) on a
+  /// singular or, for the Cholesky, indefinite block.
+  bool Sweep(bool from_top, bool cholesky, int* bad);
+  bool EliminateLU(int k, int next, bool update);
+  bool EliminateCholesky(int k, int next, bool update);
+  /// D_k (its factors after factorising); the coupling of level k towards the middle (size of
+  /// the neighbour × size_k): X_k = G_k = B U_k⁻¹ and H_[k] = H_kᵀ = (L_k⁻¹ P_k C)ᵀ (LU),
+  /// X_k = Y_k = B C_k⁻ᵀ (Cholesky), with B, C as in EliminateLU / EliminateCholesky.
+  std::vector<Eigen::MatrixXd> D_, X_, H_;
+  std::vector<std::vector<int>> piv_;  // row interchanges of each level's LU
   bool cholesky_ = false;
-  /// Where the non-zeros of A go, as runs: values [src, src + len) of A to dst .. dst + len − 1
-  /// (a column of A in one level is a contiguous piece of a block column).
-  struct CopyRun {
+  int mid_ = 0;
+  /// Where the non-zeros of A go: values [src, src + len) of A are rows row .. row + len − 1 of
+  /// column col of a block (D_k, U_k: rows of level k, columns of level k + 1; L_k: columns of
+  /// level k − 1), per level; *_full_: the pattern covers the whole block.
+  struct BlockRun {
     long src;
-    double* dst;
-    int len;
+    int row, col, len;
   };
-  std::vector<CopyRun> runs_;
-  std::vector<char> zero_D_;  // D_k has entries outside the pattern: zeroed before the copy
+  std::vector<std::vector<BlockRun>> D_runs_, U_runs_, L_runs_;
+  std::vector<char> D_full_, U_full_, L_full_;
+  const double* values_ = nullptr;  // A's values during Factorize
+  void LoadBlock(const std::vector<BlockRun>& runs, bool full, int rows, int cols, bool transpose,
+                 Eigen::MatrixXd* M) const;
+  void LoadDiagonal(int k);
   long nnz_ = -1;
 };
 
