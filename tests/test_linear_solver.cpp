@@ -307,10 +307,46 @@ TEST(BlockLU, SymmetricPositiveDefiniteTakesTheBlockCholeskyTheSameForAnyThreadC
   const Eigen::VectorXd x1 = one.Solve(b), x2 = two.Solve(b);
   EXPECT_LT((x1 - x0).lpNorm<Eigen::Infinity>(), 1e-12);
   EXPECT_EQ((x1 - x2).lpNorm<Eigen::Infinity>(), 0.0);
-  // The same solver object goes back to the LU when not told symmetric.
+  // Not told symmetric: the blocks are exactly symmetric, so still the Cholesky ...
   ASSERT_TRUE(one.Factorize(A, 1, false));
+  EXPECT_STREQ(one.last_backend(), "blocklu-cholesky");
+  EXPECT_EQ((one.Solve(b) - x1).lpNorm<Eigen::Infinity>(), 0.0);
+  // ... and the LU once they are not (one coupling entry changed by 1e-12 of itself).
+  SparseMatrix B = A;
+  B.coeffRef(150, 151) *= 1.0 + 1e-12;
+  ASSERT_TRUE(one.Factorize(B, 1, false));
   EXPECT_STREQ(one.last_backend(), "blocklu");
-  EXPECT_LT((one.Solve(b) - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+  const Eigen::VectorXd bB = B * x0;
+  EXPECT_LT((one.Solve(bB) - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+TEST(BlockLU, ExactlySymmetricLevelsOfTheHelixTakeTheCholesky) {
+  // The helix's KKT matrix is symmetric except at its end plate (the moment fixed in space):
+  // the levels of the top sweep are Cholesky levels, those from the plate on LU levels.
+  ale::Model m;
+  Eigen::VectorXd mu;
+  MakeHelix(&m, &mu);
+  Eigen::VectorXd q, v, a, r, phi;
+  m.GetState(&q, &v, &a);
+  SparseMatrix A;
+  double scale;
+  m.Evaluate(0.0, q, v, a, mu, 0.0, 0.0, 1.0, &r, &phi, &A, &scale);
+  // scaled as KktSolver scales it (multiplier rows and columns by the mean |diagonal|)
+  const int n = m.num_unknowns();
+  const double s = A.diagonal().head(n).cwiseAbs().mean();
+  for (int col = 0; col < A.cols(); ++col)
+    for (SparseMatrix::InnerIterator it(A, col); it; ++it) {
+      if (col >= n) it.valueRef() *= s;
+      if (it.row() >= n) it.valueRef() *= s;
+    }
+  ale::detail::BlockTridiagonalLU lu;
+  ASSERT_TRUE(lu.Analyze(A));
+  ASSERT_TRUE(lu.Factorize(A, 1, false));
+  EXPECT_GT(lu.cholesky_levels(), 0);
+  EXPECT_LT(lu.cholesky_levels(), lu.num_levels());
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(A.rows(), -1.0, 1.0);
+  const Eigen::VectorXd x = lu.Solve(b);
+  EXPECT_LT((A * x - b).norm() / (A.norm() * x.norm() + b.norm()), 1e-14);
 }
 
 TEST(BlockLU, SymmetricIndefiniteFallsBackToTheBlockLU) {

@@ -137,7 +137,9 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   X_.resize(K);
   H_.resize(K);
   piv_.resize(K);
-  cholesky_ = false;
+  inv_.resize(K);
+  chol_.assign(K, 0);
+  raw_symmetric_.assign(K, 0);
   for (int k = 0; k < K; ++k) {
     D_[k].setZero(size_[k], size_[k]);
     // The coupling of level k to its neighbour towards the middle (k + 1 above it, k − 1 below).
@@ -145,6 +147,7 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
     X_[k].setZero(nb, size_[k]);
     H_[k].setZero(nb, size_[k]);
     piv_[k].assign(size_[k], 0);
+    inv_[k].assign(size_[k], 0.0);
   }
   // Each non-zero's place in its block (D_k, U_k: rows of level k and columns of level k + 1,
   // L_k: rows of k, columns of k − 1), as runs of consecutive rows of one block column. The
@@ -208,66 +211,99 @@ void BlockTridiagonalLU::LoadBlock(const std::vector<BlockRun>& runs, bool full,
   }
 }
 
-void BlockTridiagonalLU::LoadDiagonal(int k) { LoadBlock(D_runs_[k], D_full_[k], size_[k], size_[k], false, &D_[k]); }
 
-// One level of the LU sweep: S = D_[k] factorised in place (P S = L_s U_s), and with B the
-// block coupling it to the next level n of the sweep (L_{k+1} above the middle, U_{k−1} below
-// it) and C the block the other way (U_k above, L_k below):
-//   G = B U_s⁻¹ (X_[k]),  Hᵀ = (L_s⁻¹ P C)ᵀ (H_[k]),  D_[n] −= G H  (D_[n] read from A first).
-bool BlockTridiagonalLU::EliminateLU(int k, int next, bool update) {
+namespace {
+
+bool ExactlySymmetric(const Eigen::MatrixXd& D) {
+  const int n = static_cast<int>(D.rows());
+  for (int j = 0; j < n; ++j)
+    for (int i = j + 1; i < n; ++i)
+      if (!(D(i, j) == D(j, i))) return false;
+  return true;
+}
+
+}  // namespace
+
+// Level k of a sweep towards `next` (k ± 1), before its elimination: its coupling blocks are
+// read from A — X_[k] = B (L_{k+1} above the middle, U_{k−1} below it) and H_[k] = Cᵀ (C = U_k
+// above, L_k below) — and its method chosen: the Cholesky if allowed and either the caller said
+// the matrix is symmetric or its raw blocks are exactly (D_k = D_kᵀ, B = C ᵀ), and the level
+// before it in the sweep (prev_chol) was a Cholesky level too (so its Schur update is symmetric).
+void BlockTridiagonalLU::Prepare(int k, int next, bool allow_cholesky, bool prev_chol) {
   const int n = size_[k], m = size_[next];
-  Eigen::MatrixXd& S = D_[k];
-  if (!dense::LU(n, S.data(), n, piv_[k].data())) return false;
-  if (next > k) {
-    LoadBlock(L_runs_[next], L_full_[next], m, n, false, &X_[k]);
-    LoadBlock(U_runs_[k], U_full_[k], n, m, true, &H_[k]);
+  const bool top = next > k;
+  const std::vector<BlockRun>& b_runs = top ? L_runs_[next] : U_runs_[next];
+  const bool b_full = top ? L_full_[next] : U_full_[next];
+  const std::vector<BlockRun>& c_runs = top ? U_runs_[k] : L_runs_[k];
+  const bool c_full = top ? U_full_[k] : L_full_[k];
+  bool chol = allow_cholesky && prev_chol && (hint_symmetric_ || raw_symmetric_[k]);
+  if (chol && hint_symmetric_) {
+    // the lower triangle's coupling block: L_{k+1} above the middle, L_kᵀ below it
+    if (top) LoadBlock(b_runs, b_full, m, n, false, &X_[k]);
+    else LoadBlock(c_runs, c_full, n, m, true, &X_[k]);
   } else {
-    LoadBlock(U_runs_[next], U_full_[next], m, n, false, &X_[k]);
-    LoadBlock(L_runs_[k], L_full_[k], n, m, true, &H_[k]);
+    LoadBlock(b_runs, b_full, m, n, false, &X_[k]);
+    LoadBlock(c_runs, c_full, n, m, true, &H_[k]);
+    chol = chol && X_[k] == H_[k];
   }
-  dense::TrsmRight(m, n, S.data(), n, false, false, X_[k].data(), m);
-  dense::PermuteColumns(m, n, piv_[k].data(), H_[k].data(), m);
-  dense::TrsmRight(m, n, S.data(), n, true, true, H_[k].data(), m);
-  if (update) {
-    LoadDiagonal(next);
-    D_[next].noalias() -= X_[k] * H_[k].transpose();
-  }
-  return true;
+  chol_[k] = chol;
 }
 
-// The same for the block Cholesky: S = C_s C_sᵀ in place, Y = B C_s⁻ᵀ (X_[k]) with B the lower
-// triangle's coupling block (L_{k+1} above the middle, L_kᵀ below it), D_[n] −= Y Yᵀ (lower).
-bool BlockTridiagonalLU::EliminateCholesky(int k, int next, bool update) {
+// Level k's elimination towards `next`: S = D_[k] factorised in place — P S = L_s U_s, G = B U_s⁻¹
+// (X_[k]), Hᵀ = (L_s⁻¹ P C)ᵀ (H_[k]); or S = C_s C_sᵀ, Y = B C_s⁻ᵀ (X_[k]) — then, if `update`,
+// D_[next] (read from A and, if the sweep continues there, its method chosen first) −= G H or
+// Y Yᵀ (the lower triangle only when both levels are Cholesky levels of a sweep).
+bool BlockTridiagonalLU::Eliminate(int k, int next, bool update, bool allow_cholesky) {
   const int n = size_[k], m = size_[next];
   Eigen::MatrixXd& S = D_[k];
-  if (!dense::Cholesky(n, S.data(), n)) return false;
-  if (next > k) LoadBlock(L_runs_[next], L_full_[next], m, n, false, &X_[k]);
-  else LoadBlock(L_runs_[k], L_full_[k], n, m, true, &X_[k]);
-  dense::TrsmRight(m, n, S.data(), n, true, false, X_[k].data(), m);
-  if (update) {
-    LoadDiagonal(next);
-    D_[next].selfadjointView<Eigen::Lower>().rankUpdate(X_[k], -1.0);
+  if (chol_[k]) {
+    if (!dense::Cholesky(n, S.data(), n)) return false;
+    dense::TrsmRight(m, n, S.data(), n, true, false, X_[k].data(), m);
+  } else {
+    if (!dense::LU(n, S.data(), n, piv_[k].data())) return false;
+    dense::TrsmRight(m, n, S.data(), n, false, false, X_[k].data(), m);
+    dense::PermuteColumns(m, n, piv_[k].data(), H_[k].data(), m);
+    dense::TrsmRight(m, n, S.data(), n, true, true, H_[k].data(), m);
   }
+  dense::InvertDiagonal(n, S.data(), n, inv_[k].data());
+  if (!update) return true;
+  LoadDiagonal(next);
+  const bool sweep_goes_on = next != mid_;
+  if (sweep_goes_on) Prepare(next, next > k ? next + 1 : next - 1, allow_cholesky, chol_[k]);
+  if (chol_[k] && sweep_goes_on && chol_[next])
+    D_[next].selfadjointView<Eigen::Lower>().rankUpdate(X_[k], -1.0);
+  else if (chol_[k])
+    D_[next].noalias() -= X_[k] * X_[k].transpose();
+  else
+    D_[next].noalias() -= X_[k] * H_[k].transpose();
   return true;
 }
 
-bool BlockTridiagonalLU::Sweep(bool from_top, bool cholesky, int* bad) {
+void BlockTridiagonalLU::LoadDiagonal(int k) {
+  LoadBlock(D_runs_[k], D_full_[k], size_[k], size_[k], false, &D_[k]);
+  raw_symmetric_[k] = !hint_symmetric_ && ExactlySymmetric(D_[k]);
+}
+
+bool BlockTridiagonalLU::Sweep(bool from_top, bool allow_cholesky, int* bad) {
   const int K = num_levels();
   if (from_top) {
-    if (mid_ > 0) LoadDiagonal(0);
+    if (mid_ > 0) {
+      LoadDiagonal(0);
+      Prepare(0, 1, allow_cholesky, true);
+    }
     for (int k = 0; k < mid_; ++k) {  // level mid_ is read and updated by this sweep ...
-      const bool ok = cholesky ? EliminateCholesky(k, k + 1, true) : EliminateLU(k, k + 1, true);
-      if (!ok) {
+      if (!Eliminate(k, k + 1, true, allow_cholesky)) {
         *bad = k;
         return false;
       }
     }
   } else {
-    if (mid_ < K - 1) LoadDiagonal(K - 1);
+    if (mid_ < K - 1) {
+      LoadDiagonal(K - 1);
+      Prepare(K - 1, K - 2, allow_cholesky, true);
+    }
     for (int k = K - 1; k > mid_; --k) {  // ... and this one stops before it
-      const bool update = k - 1 > mid_;
-      const bool ok = cholesky ? EliminateCholesky(k, k - 1, update) : EliminateLU(k, k - 1, update);
-      if (!ok) {
+      if (!Eliminate(k, k - 1, k - 1 > mid_, allow_cholesky)) {
         *bad = k;
         return false;
       }
@@ -281,47 +317,57 @@ bool BlockTridiagonalLU::Factorize(const SparseMatrix& A, int threads, bool symm
   const int K = num_levels();
   const bool two = threads > 1 && mid_ > 0 && mid_ < K - 1;
   values_ = A.valuePtr();
-  // Symmetric: the block Cholesky of the lower triangle (half the work of the LU) first; a
-  // block that is not positive definite sends the whole matrix to the LU (which reads the
-  // blocks from A again).
-  for (const bool cholesky : {true, false}) {
-    if (cholesky && !symmetric) continue;
+  hint_symmetric_ = symmetric;
+  // Cholesky levels where allowed (see Prepare); a Cholesky block that is not positive definite
+  // sends the whole matrix to the LU (which reads the blocks from A again).
+  for (const bool allow_cholesky : {true, false}) {
     bool ok_top = true, ok_bottom = true;
     int bad_top = -1, bad_bottom = -1;
     if (two) {
 #pragma omp parallel sections num_threads(2)
       {
 #pragma omp section
-        ok_top = Sweep(true, cholesky, &bad_top);
+        ok_top = Sweep(true, allow_cholesky, &bad_top);
 #pragma omp section
-        ok_bottom = Sweep(false, cholesky, &bad_bottom);
+        ok_bottom = Sweep(false, allow_cholesky, &bad_bottom);
       }
     } else {
-      ok_top = Sweep(true, cholesky, &bad_top);
-      ok_bottom = ok_top && Sweep(false, cholesky, &bad_bottom);
+      ok_top = Sweep(true, allow_cholesky, &bad_top);
+      ok_bottom = ok_top && Sweep(false, allow_cholesky, &bad_bottom);
     }
     int bad = !ok_top ? bad_top : !ok_bottom ? bad_bottom : -1;
+    bool tried_cholesky = false;
     if (bad < 0) {
+      // The middle: its updates from both sides are whole (not only the lower triangle).
       Eigen::MatrixXd& M = D_[mid_];
       const int n = size_[mid_];
       if (mid_ == 0) LoadDiagonal(0);  // (no top sweep read it)
-      if (cholesky) {
-        if (mid_ + 1 < K) M.selfadjointView<Eigen::Lower>().rankUpdate(X_[mid_ + 1], -1.0);
-        if (!dense::Cholesky(n, M.data(), n)) bad = mid_;
-      } else {
-        if (mid_ + 1 < K) M.noalias() -= X_[mid_ + 1] * H_[mid_ + 1].transpose();
-        if (!dense::LU(n, M.data(), n, piv_[mid_].data())) bad = mid_;
+      if (mid_ + 1 < K) {
+        const int j = mid_ + 1;
+        if (chol_[j]) M.noalias() -= X_[j] * X_[j].transpose();
+        else M.noalias() -= X_[j] * H_[j].transpose();
       }
+      chol_[mid_] = allow_cholesky && (hint_symmetric_ || raw_symmetric_[mid_]) && (mid_ == 0 || chol_[mid_ - 1]) &&
+                    (mid_ + 1 == K || chol_[mid_ + 1]);
+      tried_cholesky = chol_[mid_];
+      if (chol_[mid_] ? !dense::Cholesky(n, M.data(), n) : !dense::LU(n, M.data(), n, piv_[mid_].data())) bad = mid_;
+      else dense::InvertDiagonal(n, M.data(), n, inv_[mid_].data());
+    } else {
+      tried_cholesky = chol_[bad];
     }
-    if (bad < 0) {
-      cholesky_ = cholesky;
-      return true;
-    }
+    if (bad < 0) return true;
     if (std::getenv("ALE_DEBUG_BLOCKLU"))
       std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): %s\n", bad, K, size_[bad], mid_,
-                   cholesky ? "not positive definite, LU instead" : "singular block");
+                   tried_cholesky ? "not positive definite, LU instead" : "singular block");
+    if (!allow_cholesky || !tried_cholesky) break;
   }
   return false;
+}
+
+int BlockTridiagonalLU::cholesky_levels() const {
+  int c = 0;
+  for (char x : chol_) c += x ? 1 : 0;
+  return c;
 }
 
 Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
@@ -335,15 +381,15 @@ Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
   // towards the middle (X_k = Y_k or G_k, H_[k] = H_kᵀ).
   const auto forward = [&](int k) {
     const int n = size_[k];
-    if (cholesky_) dense::CholeskyForward(n, D_[k].data(), n, seg(k).data());
+    if (chol_[k]) dense::CholeskyForward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
     else dense::LUForward(n, D_[k].data(), n, piv_[k].data(), seg(k).data());
   };
   const auto backward = [&](int k) {
     const int n = size_[k];
-    if (cholesky_) dense::CholeskyBackward(n, D_[k].data(), n, seg(k).data());
-    else dense::LUBackward(n, D_[k].data(), n, seg(k).data());
+    if (chol_[k]) dense::CholeskyBackward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
+    else dense::LUBackward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
   };
-  const std::vector<Eigen::MatrixXd>& Bk = cholesky_ ? X_ : H_;  // the back substitution's blocks
+  const auto Bk = [&](int k) -> const Eigen::MatrixXd& { return chol_[k] ? X_[k] : H_[k]; };  // back substitution
   for (int k = 0; k < mid_; ++k) {
     if (k > 0) seg(k).noalias() -= X_[k - 1] * seg(k - 1);
     forward(k);
@@ -357,11 +403,11 @@ Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
   forward(mid_);
   backward(mid_);
   for (int k = mid_ - 1; k >= 0; --k) {
-    seg(k).noalias() -= Bk[k].transpose() * seg(k + 1);
+    seg(k).noalias() -= Bk(k).transpose() * seg(k + 1);
     backward(k);
   }
   for (int k = mid_ + 1; k < K; ++k) {
-    seg(k).noalias() -= Bk[k].transpose() * seg(k - 1);
+    seg(k).noalias() -= Bk(k).transpose() * seg(k - 1);
     backward(k);
   }
   Eigen::VectorXd x(N);

@@ -46,9 +46,13 @@ class BlockTridiagonalLU {
   /// threads ≥ 2 runs the two halves of the twisted elimination concurrently (OpenMP).
   /// `symmetric`: A is symmetric (only its lower triangle is read then) and probably positive
   /// definite: a block Cholesky is tried first, the LU taken if a block is not definite.
+  /// Without it, levels whose blocks are exactly symmetric (and the levels before them in their
+  /// sweep) are Cholesky levels too: the helix's KKT matrix is symmetric but at its end plate.
   bool Factorize(const SparseMatrix& A, int threads = 1, bool symmetric = false);
-  /// The last successful factorisation was the block Cholesky.
-  bool cholesky() const { return cholesky_; }
+  /// Levels of the last factorisation made by the block Cholesky (the others by the LU).
+  int cholesky_levels() const;
+  /// Every level of the last factorisation was a Cholesky level.
+  bool cholesky() const { return cholesky_levels() == num_levels(); }
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
   int num_levels() const { return static_cast<int>(size_.size()); }
   int max_level() const;
@@ -60,17 +64,20 @@ class BlockTridiagonalLU {
   std::vector<int> perm_;    // level order → original index
   std::vector<int> start_;   // first position of each level in level order (num_levels + 1)
   std::vector<int> size_;
-  /// Eliminates the levels of one end (LU or Cholesky); false (and *bad = the level) on a
-  /// singular or, for the Cholesky, indefinite block.
-  bool Sweep(bool from_top, bool cholesky, int* bad);
-  bool EliminateLU(int k, int next, bool update);
-  bool EliminateCholesky(int k, int next, bool update);
+  /// Eliminates the levels of one end; false (and *bad = the level) on a singular or, for a
+  /// Cholesky level, indefinite block.
+  bool Sweep(bool from_top, bool allow_cholesky, int* bad);
+  void Prepare(int k, int next, bool allow_cholesky, bool prev_chol);
+  bool Eliminate(int k, int next, bool update, bool allow_cholesky);
   /// D_k (its factors after factorising); the coupling of level k towards the middle (size of
   /// the neighbour × size_k): X_k = G_k = B U_k⁻¹ and H_[k] = H_kᵀ = (L_k⁻¹ P_k C)ᵀ (LU),
   /// X_k = Y_k = B C_k⁻ᵀ (Cholesky), with B, C as in EliminateLU / EliminateCholesky.
   std::vector<Eigen::MatrixXd> D_, X_, H_;
-  std::vector<std::vector<int>> piv_;  // row interchanges of each level's LU
-  bool cholesky_ = false;
+  std::vector<std::vector<int>> piv_;     // row interchanges of each level's LU
+  std::vector<std::vector<double>> inv_;  // 1 / the diagonal of each level's U (LU) or C (Cholesky)
+  std::vector<char> chol_;                // the level was factorised by the Cholesky
+  std::vector<char> raw_symmetric_;       // D_k as read from A is exactly symmetric
+  bool hint_symmetric_ = false;           // Factorize's `symmetric`
   int mid_ = 0;
   /// Where the non-zeros of A go: values [src, src + len) of A are rows row .. row + len − 1 of
   /// column col of a block (D_k, U_k: rows of level k, columns of level k + 1; L_k: columns of

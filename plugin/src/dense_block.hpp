@@ -174,7 +174,13 @@ inline void PermuteColumns(int m, int n, const int* piv, double* Y, long ldy) {
     if (piv[k] != k) std::swap_ranges(Y + k * ldy, Y + k * ldy + m, Y + piv[k] * ldy);
 }
 
-// x ← L⁻¹ P x and x ← U⁻¹ x with the factors of LU().
+// 1 / the diagonal of a factor (the vector solves below multiply by it: a division in their
+// dependent chain costs its latency at every row).
+inline void InvertDiagonal(int n, const double* A, long lda, double* inv) {
+  for (int k = 0; k < n; ++k) inv[k] = 1.0 / A[k + k * lda];
+}
+
+// x ← L⁻¹ P x and x ← U⁻¹ x with the factors of LU() (inv: InvertDiagonal of them).
 inline void LUForward(int n, const double* A, long lda, const int* piv, double* x) {
   for (int k = 0; k < n; ++k)
     if (piv[k] != k) std::swap(x[k], x[piv[k]]);
@@ -184,30 +190,30 @@ inline void LUForward(int n, const double* A, long lda, const int* piv, double* 
     for (int i = k + 1; i < n; ++i) x[i] -= c[i] * xk;
   }
 }
-inline void LUBackward(int n, const double* A, long lda, double* x) {
+inline void LUBackward(int n, const double* A, long lda, const double* inv, double* x) {
   for (int k = n - 1; k >= 0; --k) {
-    x[k] /= A[k + k * lda];
+    x[k] *= inv[k];
     const double xk = x[k];
     const double* c = A + k * lda;
     for (int i = 0; i < k; ++i) x[i] -= c[i] * xk;
   }
 }
 
-// x ← C⁻¹ x, x ← C⁻ᵀ x with the factor of Cholesky().
-inline void CholeskyForward(int n, const double* C, long ldc, double* x) {
+// x ← C⁻¹ x, x ← C⁻ᵀ x with the factor of Cholesky() (inv: InvertDiagonal of it).
+inline void CholeskyForward(int n, const double* C, long ldc, const double* inv, double* x) {
   for (int k = 0; k < n; ++k) {
-    x[k] /= C[k + k * ldc];
+    x[k] *= inv[k];
     const double xk = x[k];
     const double* c = C + k * ldc;
     for (int i = k + 1; i < n; ++i) x[i] -= c[i] * xk;
   }
 }
-inline void CholeskyBackward(int n, const double* C, long ldc, double* x) {
+inline void CholeskyBackward(int n, const double* C, long ldc, const double* inv, double* x) {
   for (int k = n - 1; k >= 0; --k) {
     const double* c = C + k * ldc;
     double s = x[k];
     for (int i = k + 1; i < n; ++i) s -= c[i] * x[i];
-    x[k] = s / c[k];
+    x[k] = s * inv[k];
   }
 }
 

@@ -432,7 +432,14 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
         b.element.CalcElasticForce(*tab, ee, &ve, &f);
       }
       const Mat32& Mc = tab->compact_mass();
-      Mat3x32 inertia = (ae + alpha * ve) * Mc;  // M_c symmetric
+      const Mat3x32 mv = ae + alpha * ve;
+      Mat3x32 inertia;
+      // Statics (a = v = +0): the product would be +0 in every entry (each has the term
+      // +0·M_c(A,A) and M_c(A,A) > 0, and a sum holding a +0 is +0), so it is not formed.
+      if (std::all_of(mv.data(), mv.data() + 96, [](double x) { return x == 0.0 && !std::signbit(x); }))
+        inertia.setZero();
+      else
+        inertia = mv * Mc;  // M_c symmetric
       Mat3x32 grav = (load_factor_ * gravity_) * tab->mass_moment().transpose();
       const Eigen::Map<const Vec96> fin(inertia.data()), fg(grav.data());
       const Vec96 re = fin + f - fg;
