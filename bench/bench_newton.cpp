@@ -26,6 +26,7 @@
 //
 // Usage: bench_newton [--quick] [--only SUBSTRING] [--profile SUBSTRING SECONDS]
 //   --quick    skips the 10⁴-element cantilever;
+//   K1=, K2=   (environment) the two solve counts of (a) (default 1 and 6, 1 and 4 from 5000 elements);
 //   --profile  runs only the iterations of the first matching case for about SECONDS (for
 //              `perf record -g build/bin/bench_newton --profile pendulum 20`), no table.
 #include <immintrin.h>
@@ -379,7 +380,7 @@ Row Measure(Case& c, bool verbose) {
   // force + tangent) and the solver making K1 and K2 solves.
   const ElementStates st = GatherStates(c);
   KernelRunner kr{m, st, c.mixed, {}, {}, 0.0};
-  const int K1 = 1, K2 = big ? 4 : 6;
+  const int K1 = std::getenv("K1") ? std::atoi(std::getenv("K1")) : 1, K2 = std::getenv("K2") ? std::atoi(std::getenv("K2")) : big ? 4 : 6;
   std::shared_ptr<void> keep1, keep2;
   auto run1 = SolverRun(c, K1, &keep1), run2 = SolverRun(c, K2, &keep2);
   kr.Tangent();
