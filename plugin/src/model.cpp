@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <queue>
 
 #include "ale/errors.hpp"
 #include "ale/shape_functions.hpp"
@@ -316,6 +317,51 @@ void Model::BuildPattern() {
       for (int i = 0; i < 98; ++i) colors_at[b.offset + dofs[i]].push_back(c);
     }
   }
+  // One thread takes the elements in an order of its own, for locality: every element comes
+  // after the elements of lower colour it shares a coordinate with, and otherwise as early as
+  // its index allows (Kahn's algorithm, lowest index first) — on a beam 0, 2, 1, 4, 3, ..., so
+  // that a layer's entries are written twice in a row instead of once per colour sweep over the
+  // whole matrix. Each entry of r and A still receives its contributions in colour order, as in
+  // the colour groups the threads take: the result is the same bit for bit.
+  {
+    std::vector<ElementRef> refs(slot_index);
+    std::vector<int> colour(slot_index);
+    for (int c = 0; c < static_cast<int>(colors_.size()); ++c)
+      for (const ElementRef& ref : colors_[c]) refs[ref.slot_index] = ref, colour[ref.slot_index] = c;
+    std::vector<std::vector<int>> at(num_coordinates());  // elements touching a coordinate
+    for (const ElementRef& ref : refs) {
+      const Body& b = *bodies_[ref.body];
+      for (int i : b.mesh.element_coordinates(ref.element)) at[b.offset + i].push_back(ref.slot_index);
+    }
+    std::vector<std::vector<int>> later(slot_index);  // conflicting elements of higher colour
+    std::vector<int> waiting(slot_index, 0);           // conflicting elements of lower colour not yet taken
+    for (const ElementRef& ref : refs) {
+      const Body& b = *bodies_[ref.body];
+      std::vector<int> nb;
+      for (int i : b.mesh.element_coordinates(ref.element))
+        for (int t : at[b.offset + i])
+          if (t != ref.slot_index) nb.push_back(t);
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      for (int t : nb) {
+        if (colour[t] < colour[ref.slot_index]) ++waiting[ref.slot_index];
+        else later[ref.slot_index].push_back(t);
+      }
+    }
+    serial_order_.clear();
+    std::priority_queue<int, std::vector<int>, std::greater<int>> ready;
+    for (int e = 0; e < slot_index; ++e)
+      if (waiting[e] == 0) ready.push(e);
+    while (!ready.empty()) {
+      const int e = ready.top();
+      ready.pop();
+      serial_order_.push_back(refs[e]);
+      for (int t : later[e])
+        if (--waiting[t] == 0) ready.push(t);
+    }
+    if (static_cast<int>(serial_order_.size()) != slot_index)
+      throw ComputationError("ale::Model: internal error: no element order consistent with the colours");
+  }
   // The scatter runs of every element, in the order Evaluate takes them (colour groups in
   // order; inside a group the elements share no entry), so that the first writer of each entry
   // is known.
@@ -504,25 +550,29 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
     return true;
   };
   last_ale_elements_ = 0;
-  for (const auto& group : colors_) {
-    const int count = static_cast<int>(group.size());
-    int ale = 0;
-    if (threads_ > 1 && count > 1) {
-      std::exception_ptr failure;
+  if (threads_ <= 1) {
+    for (const ElementRef& ref : serial_order_) last_ale_elements_ += evaluate_element(ref) ? 1 : 0;
+  } else {
+    for (const auto& group : colors_) {
+      const int count = static_cast<int>(group.size());
+      int ale = 0;
+      if (threads_ > 1 && count > 1) {
+        std::exception_ptr failure;
 #pragma omp parallel for num_threads(threads_) schedule(dynamic) reduction(+ : ale)
-      for (int k = 0; k < count; ++k) {
-        try {
-          ale += evaluate_element(group[k]) ? 1 : 0;
-        } catch (...) {
+        for (int k = 0; k < count; ++k) {
+          try {
+            ale += evaluate_element(group[k]) ? 1 : 0;
+          } catch (...) {
 #pragma omp critical(ale_model_evaluate_failure)
-          if (!failure) failure = std::current_exception();
+            if (!failure) failure = std::current_exception();
+          }
         }
+        if (failure) std::rethrow_exception(failure);
+      } else {
+        for (int k = 0; k < count; ++k) ale += evaluate_element(group[k]) ? 1 : 0;
       }
-      if (failure) std::rethrow_exception(failure);
-    } else {
-      for (int k = 0; k < count; ++k) ale += evaluate_element(group[k]) ? 1 : 0;
+      last_ale_elements_ += ale;
     }
-    last_ale_elements_ += ale;
   }
   for (double s2 : element_scale2_) scale2 += s2;  // element order: independent of the threads
   // External loads.

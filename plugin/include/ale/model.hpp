@@ -247,6 +247,7 @@ class Model : public DaeSystem {
     int body, element, slot_index;
   };
   std::vector<std::vector<ElementRef>> colors_;  // element groups without a common coordinate
+  std::vector<ElementRef> serial_order_;         // the order of one thread (BuildPattern)
   std::vector<double> element_scale2_;           // per slot_index: squared force norms of the last Evaluate
 };
 
