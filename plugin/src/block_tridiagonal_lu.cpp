@@ -1,5 +1,7 @@
 #include "block_tridiagonal_lu.hpp"
 
+#include "dense_block.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,53 +24,104 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
       adj[i].push_back(j);
       adj[j].push_back(i);
     }
-  std::vector<int> level(N, -1);
-  perm_.clear();
-  start_.assign(1, 0);
-  // Breadth-first search, level by level; a disconnected part starts a new level chain at its
-  // lowest index (its blocks then have no coupling to the previous level).
-  int next_root = 0, lev = 0;
-  std::vector<int> frontier;
-  while (static_cast<int>(perm_.size()) < N) {
-    if (frontier.empty()) {
-      while (level[next_root] >= 0) ++next_root;
-      level[next_root] = lev;
-      frontier.push_back(next_root);
+  // Diagonal magnitudes (weak levels, below).
+  std::vector<double> diag(N, 0.0);
+  double dmax = 0.0;
+  for (int j = 0; j < N; ++j)
+    for (long p = A.outerIndexPtr()[j]; p < A.outerIndexPtr()[j + 1]; ++p)
+      if (A.innerIndexPtr()[p] == j) diag[j] = std::abs(A.valuePtr()[p]);
+  for (double d : diag) dmax = std::max(dmax, d);
+  // Two level structures, the cheaper one is kept (Σ n_k³ after merging weak levels):
+  //  1. a breadth-first search from the lowest index of each connected component;
+  //  2. per component, a search from the whole set of vertices farthest from that index, listed
+  //     in reverse. On a beam a search from one root coordinate puts the rest of the root layer
+  //     together with the next layer (levels 1, 89, 48, ... on the pendulum), and on a section
+  //     several elements across its levels are diagonal shells of the grid, wider than a node
+  //     layer (1, 59, 183, 225, 297, 180, ... for 4 x 2 elements); a search from the far face
+  //     gives the node layers themselves (42, 48, 48, ... and 45, 180, 180, ...).
+  // Inside a level the order is the original one (deterministic).
+  std::vector<std::vector<int>> comp_levels;  // structure 1, level by level
+  std::vector<int> comp_of_level;
+  std::vector<int> mark(N, -1);
+  {
+    int next_root = 0, comp = 0;
+    int seen = 0;
+    while (seen < N) {
+      while (mark[next_root] >= 0) ++next_root;
+      std::vector<int> frontier{next_root};
+      mark[next_root] = 0;
+      while (!frontier.empty()) {
+        std::sort(frontier.begin(), frontier.end());
+        seen += static_cast<int>(frontier.size());
+        std::vector<int> next;
+        for (int i : frontier)
+          for (int j : adj[i])
+            if (mark[j] < 0) {
+              mark[j] = 0;
+              next.push_back(j);
+            }
+        comp_levels.push_back(std::move(frontier));
+        comp_of_level.push_back(comp);
+        frontier.swap(next);
+      }
+      ++comp;
     }
-    std::sort(frontier.begin(), frontier.end());  // deterministic order inside a level
-    perm_.insert(perm_.end(), frontier.begin(), frontier.end());
-    start_.push_back(static_cast<int>(perm_.size()));
-    std::vector<int> next;
-    for (int i : frontier)
-      for (int j : adj[i])
-        if (level[j] < 0) {
-          level[j] = lev + 1;
-          next.push_back(j);
-        }
-    frontier.swap(next);
-    ++lev;
+  }
+  std::vector<std::vector<int>> far_levels;  // structure 2
+  {
+    std::fill(mark.begin(), mark.end(), -1);
+    for (size_t l = 0; l < comp_levels.size(); ++l) {
+      if (l + 1 < comp_levels.size() && comp_of_level[l + 1] == comp_of_level[l]) continue;  // not a component's last level
+      std::vector<std::vector<int>> mine;
+      std::vector<int> frontier = comp_levels[l];
+      for (int i : frontier) mark[i] = 0;
+      while (!frontier.empty()) {
+        std::sort(frontier.begin(), frontier.end());
+        std::vector<int> next;
+        for (int i : frontier)
+          for (int j : adj[i])
+            if (mark[j] < 0) {
+              mark[j] = 0;
+              next.push_back(j);
+            }
+        mine.push_back(std::move(frontier));
+        frontier.swap(next);
+      }
+      far_levels.insert(far_levels.end(), std::make_move_iterator(mine.rbegin()), std::make_move_iterator(mine.rend()));
+    }
   }
   // A level with a (numerically) zero diagonal entry — Lagrange multipliers, massless plate
   // coordinates — is merged into the level before it: then the constraint rows are pivoted
   // together with the coordinates they hold (a dense partial-pivoting LU of [K Bᵀ; B 0] at the
   // end of the chain) instead of eliminating an indefinite block on its own, which measured
   // unstable on the helix. Merging neighbours keeps the form block tridiagonal.
-  {
-    double dmax = 0.0;
-    std::vector<double> diag(N, 0.0);
-    for (int j = 0; j < N; ++j)
-      for (long p = A.outerIndexPtr()[j]; p < A.outerIndexPtr()[j + 1]; ++p)
-        if (A.innerIndexPtr()[p] == j) diag[j] = std::abs(A.valuePtr()[p]);
-    for (double d : diag) dmax = std::max(dmax, d);
-    std::vector<int> merged(1, 0);
-    for (int k = 0; k + 1 < static_cast<int>(start_.size()); ++k) {
+  const auto merge = [&](const std::vector<std::vector<int>>& levels, std::vector<int>* perm, std::vector<int>* start) {
+    perm->clear();
+    start->assign(1, 0);
+    for (size_t k = 0; k < levels.size(); ++k) {
       bool weak = false;
-      for (int p = start_[k]; p < start_[k + 1]; ++p) weak = weak || !(diag[perm_[p]] > 1e-12 * dmax);
-      if (weak && k > 0) merged.back() = start_[k + 1];
-      else merged.push_back(start_[k + 1]);
+      for (int i : levels[k]) weak = weak || !(diag[i] > 1e-12 * dmax);
+      perm->insert(perm->end(), levels[k].begin(), levels[k].end());
+      if (weak && k > 0) start->back() = static_cast<int>(perm->size());
+      else start->push_back(static_cast<int>(perm->size()));
     }
-    start_.swap(merged);
+    double cost = 0.0;
+    for (size_t k = 0; k + 1 < start->size(); ++k) cost += std::pow(static_cast<double>((*start)[k + 1] - (*start)[k]), 3);
+    return cost;
+  };
+  std::vector<int> perm2, start2;
+  const double cost1 = merge(comp_levels, &perm_, &start_);
+  const double cost2 = merge(far_levels, &perm2, &start2);
+  if (std::getenv("ALE_DEBUG_BLOCKLU")) {
+    std::fprintf(stderr, "blocklu: level structures cost %.4g (search from index 0) and %.4g (from the far side):", cost1, cost2);
+    for (size_t k = 0; k + 1 < start2.size(); ++k) std::fprintf(stderr, " %d", start2[k + 1] - start2[k]);
+    std::fprintf(stderr, "\n");
   }
+  if (cost2 < cost1) {
+    perm_.swap(perm2);
+    start_.swap(start2);
+  }
+  std::vector<int> level(N, -1);
   const int K = static_cast<int>(start_.size()) - 1;
   size_.resize(K);
   for (int k = 0; k < K; ++k)
@@ -81,43 +134,53 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   }
   mid_ = K >= kMinTwistedLevels ? K / 2 : K - 1;
   D_.resize(K);
-  U_.resize(K);
-  L_.resize(K);
   X_.resize(K);
-  lu_.resize(K);
+  H_.resize(K);
+  piv_.resize(K);
+  inv_.resize(K);
+  chol_.assign(K, 0);
+  raw_symmetric_.assign(K, 0);
   for (int k = 0; k < K; ++k) {
     D_[k].setZero(size_[k], size_[k]);
-    U_[k].setZero(size_[k], k + 1 < K ? size_[k + 1] : 0);
-    // X_k = S_k⁻¹ U_k above the middle, Y_k = T_k⁻¹ L_k below it.
-    if (k < mid_) X_[k].setZero(size_[k], size_[k + 1]);
-    else if (k > mid_) X_[k].setZero(size_[k], size_[k - 1]);
-    L_[k].setZero(size_[k], k > 0 ? size_[k - 1] : 0);
-    lu_[k] = Eigen::PartialPivLU<Eigen::MatrixXd>(size_[k]);
+    // The coupling of level k to its neighbour towards the middle (k + 1 above it, k − 1 below).
+    const int nb = k < mid_ ? size_[k + 1] : k > mid_ ? size_[k - 1] : 0;
+    X_[k].setZero(nb, size_[k]);
+    H_[k].setZero(nb, size_[k]);
+    piv_[k].assign(size_[k], 0);
+    inv_[k].assign(size_[k], 0.0);
   }
-  // Each non-zero's place in the blocks, grouped into runs of consecutive places.
-  runs_.clear();
-  std::vector<long> covered(K, 0);
+  // Each non-zero's place in its block (D_k, U_k: rows of level k and columns of level k + 1,
+  // L_k: rows of k, columns of k − 1), as runs of consecutive rows of one block column. The
+  // blocks are read from A level by level as the elimination reaches them (no copy of the
+  // whole matrix first).
+  D_runs_.assign(K, {});
+  U_runs_.assign(K, {});
+  L_runs_.assign(K, {});
+  std::vector<long> cD(K, 0), cU(K, 0), cL(K, 0);
   // (A is compressed: Model and KktSolver keep it so.)
   for (int j = 0; j < N; ++j)
     for (long p = A.outerIndexPtr()[j]; p < A.outerIndexPtr()[j + 1]; ++p) {
       const int i = A.innerIndexPtr()[p];
       const int li = level[i], lj = level[j];
-      double* dest;
-      if (li == lj) {
-        dest = &D_[li](pos[i], pos[j]);
-        ++covered[li];
-      } else if (lj == li + 1) {
-        dest = &U_[li](pos[i], pos[j]);
-      } else {
-        dest = &L_[li](pos[i], pos[j]);  // lj == li − 1 (BFS levels)
-      }
-      if (!runs_.empty() && runs_.back().src + runs_.back().len == p && runs_.back().dst + runs_.back().len == dest)
-        ++runs_.back().len;
+      std::vector<BlockRun>* runs;
+      if (li == lj) runs = &D_runs_[li], ++cD[li];
+      else if (lj == li + 1) runs = &U_runs_[li], ++cU[li];
+      else runs = &L_runs_[li], ++cL[li];  // lj == li − 1 (BFS levels)
+      const int r = pos[i], c = pos[j];
+      if (!runs->empty() && runs->back().src + runs->back().len == p && runs->back().col == c &&
+          runs->back().row + runs->back().len == r)
+        ++runs->back().len;
       else
-        runs_.push_back({p, dest, 1});
+        runs->push_back({p, r, c, 1});
     }
-  zero_D_.resize(K);
-  for (int k = 0; k < K; ++k) zero_D_[k] = covered[k] < static_cast<long>(size_[k]) * size_[k];
+  D_full_.resize(K);
+  U_full_.resize(K);
+  L_full_.resize(K);
+  for (int k = 0; k < K; ++k) {
+    D_full_[k] = cD[k] == static_cast<long>(size_[k]) * size_[k];
+    U_full_[k] = k + 1 < K && cU[k] == static_cast<long>(size_[k]) * size_[k + 1];
+    L_full_[k] = k > 0 && cL[k] == static_cast<long>(size_[k]) * size_[k - 1];
+  }
   nnz_ = A.nonZeros();
   if (std::getenv("ALE_DEBUG_BLOCKLU")) {
     std::fprintf(stderr, "blocklu: %d levels:", K);
@@ -127,103 +190,226 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   return true;
 }
 
+// Block `runs` of A (rows × cols) into M, or its transpose (cols × rows); zeroed first where A's
+// pattern does not cover it.
+void BlockTridiagonalLU::LoadBlock(const std::vector<BlockRun>& runs, bool full, int rows, int cols, bool transpose,
+                                   Eigen::MatrixXd* M) const {
+  if (transpose) M->resize(cols, rows);
+  else M->resize(rows, cols);
+  if (!full) M->setZero();
+  const double* val = values_;
+  double* m = M->data();
+  const long ld = M->rows();
+  for (const BlockRun& r : runs) {
+    const double* src = val + r.src;
+    if (!transpose) {
+      std::copy(src, src + r.len, m + r.row + r.col * ld);
+    } else {
+      double* dst = m + r.col + r.row * ld;
+      for (int t = 0; t < r.len; ++t) dst[t * ld] = src[t];
+    }
+  }
+}
+
+
 namespace {
 
-// Factorises block D (partial pivoting) into lu; false if its smallest pivot is below 1e-13
-// of its largest entry.
-bool FactorBlock(const Eigen::MatrixXd& D, Eigen::PartialPivLU<Eigen::MatrixXd>* lu) {
-  const double scale = D.cwiseAbs().maxCoeff();
-  lu->compute(D);
-  const double pivot = lu->matrixLU().diagonal().cwiseAbs().minCoeff();
-  return pivot > 1e-13 * scale;
+bool ExactlySymmetric(const Eigen::MatrixXd& D) {
+  const int n = static_cast<int>(D.rows());
+  for (int j = 0; j < n; ++j)
+    for (int i = j + 1; i < n; ++i)
+      if (!(D(i, j) == D(j, i))) return false;
+  return true;
 }
 
 }  // namespace
 
-bool BlockTridiagonalLU::Sweep(bool from_top, int* bad) {
+// Level k of a sweep towards `next` (k ± 1), before its elimination: its coupling blocks are
+// read from A — X_[k] = B (L_{k+1} above the middle, U_{k−1} below it) and H_[k] = Cᵀ (C = U_k
+// above, L_k below) — and its method chosen: the Cholesky if allowed and either the caller said
+// the matrix is symmetric or its raw blocks are exactly (D_k = D_kᵀ, B = C ᵀ), and the level
+// before it in the sweep (prev_chol) was a Cholesky level too (so its Schur update is symmetric).
+void BlockTridiagonalLU::Prepare(int k, int next, bool allow_cholesky, bool prev_chol) {
+  const int n = size_[k], m = size_[next];
+  const bool top = next > k;
+  const std::vector<BlockRun>& b_runs = top ? L_runs_[next] : U_runs_[next];
+  const bool b_full = top ? L_full_[next] : U_full_[next];
+  const std::vector<BlockRun>& c_runs = top ? U_runs_[k] : L_runs_[k];
+  const bool c_full = top ? U_full_[k] : L_full_[k];
+  bool chol = allow_cholesky && prev_chol && (hint_symmetric_ || raw_symmetric_[k]);
+  if (chol && hint_symmetric_) {
+    // the lower triangle's coupling block: L_{k+1} above the middle, L_kᵀ below it
+    if (top) LoadBlock(b_runs, b_full, m, n, false, &X_[k]);
+    else LoadBlock(c_runs, c_full, n, m, true, &X_[k]);
+  } else {
+    LoadBlock(b_runs, b_full, m, n, false, &X_[k]);
+    LoadBlock(c_runs, c_full, n, m, true, &H_[k]);
+    chol = chol && X_[k] == H_[k];
+  }
+  chol_[k] = chol;
+}
+
+// Level k's elimination towards `next`: S = D_[k] factorised in place — P S = L_s U_s, G = B U_s⁻¹
+// (X_[k]), Hᵀ = (L_s⁻¹ P C)ᵀ (H_[k]); or S = C_s C_sᵀ, Y = B C_s⁻ᵀ (X_[k]) — then, if `update`,
+// D_[next] (read from A and, if the sweep continues there, its method chosen first) −= G H or
+// Y Yᵀ (the lower triangle only when both levels are Cholesky levels of a sweep).
+bool BlockTridiagonalLU::Eliminate(int k, int next, bool update, bool allow_cholesky) {
+  const int n = size_[k], m = size_[next];
+  Eigen::MatrixXd& S = D_[k];
+  if (chol_[k]) {
+    if (!dense::Cholesky(n, S.data(), n)) return false;
+    dense::TrsmRight(m, n, S.data(), n, true, false, X_[k].data(), m);
+  } else {
+    if (!dense::LU(n, S.data(), n, piv_[k].data())) return false;
+    dense::TrsmRight(m, n, S.data(), n, false, false, X_[k].data(), m);
+    dense::PermuteColumns(m, n, piv_[k].data(), H_[k].data(), m);
+    dense::TrsmRight(m, n, S.data(), n, true, true, H_[k].data(), m);
+  }
+  dense::InvertDiagonal(n, S.data(), n, inv_[k].data());
+  if (!update) return true;
+  LoadDiagonal(next);
+  const bool sweep_goes_on = next != mid_;
+  if (sweep_goes_on) Prepare(next, next > k ? next + 1 : next - 1, allow_cholesky, chol_[k]);
+  if (chol_[k] && sweep_goes_on && chol_[next])
+    D_[next].selfadjointView<Eigen::Lower>().rankUpdate(X_[k], -1.0);
+  else if (chol_[k])
+    D_[next].noalias() -= X_[k] * X_[k].transpose();
+  else
+    D_[next].noalias() -= X_[k] * H_[k].transpose();
+  return true;
+}
+
+void BlockTridiagonalLU::LoadDiagonal(int k) {
+  LoadBlock(D_runs_[k], D_full_[k], size_[k], size_[k], false, &D_[k]);
+  raw_symmetric_[k] = !hint_symmetric_ && ExactlySymmetric(D_[k]);
+}
+
+bool BlockTridiagonalLU::Sweep(bool from_top, bool allow_cholesky, int* bad) {
   const int K = num_levels();
   if (from_top) {
-    for (int k = 0; k < mid_; ++k) {
-      if (!FactorBlock(D_[k], &lu_[k])) {
+    if (mid_ > 0) {
+      LoadDiagonal(0);
+      Prepare(0, 1, allow_cholesky, true);
+    }
+    for (int k = 0; k < mid_; ++k) {  // level mid_ is read and updated by this sweep ...
+      if (!Eliminate(k, k + 1, true, allow_cholesky)) {
         *bad = k;
         return false;
       }
-      X_[k] = lu_[k].solve(U_[k]);
-      D_[k + 1].noalias() -= L_[k + 1] * X_[k];  // level mid_ is only touched by this sweep ...
     }
   } else {
-    for (int k = K - 1; k > mid_; --k) {
-      if (!FactorBlock(D_[k], &lu_[k])) {
+    if (mid_ < K - 1) {
+      LoadDiagonal(K - 1);
+      Prepare(K - 1, K - 2, allow_cholesky, true);
+    }
+    for (int k = K - 1; k > mid_; --k) {  // ... and this one stops before it
+      if (!Eliminate(k, k - 1, k - 1 > mid_, allow_cholesky)) {
         *bad = k;
         return false;
       }
-      X_[k] = lu_[k].solve(L_[k]);
-      if (k - 1 > mid_) D_[k - 1].noalias() -= U_[k - 1] * X_[k];  // ... and this one stops before it
     }
   }
   return true;
 }
 
-bool BlockTridiagonalLU::Factorize(const SparseMatrix& A, int threads) {
+bool BlockTridiagonalLU::Factorize(const SparseMatrix& A, int threads, bool symmetric) {
   if (nnz_ != A.nonZeros()) return false;
   const int K = num_levels();
-  // U_k and L_k hold only pattern entries (overwritten below); D_k was overwritten by S_k:
-  // zeroed where the pattern does not cover it.
-  for (int k = 0; k < K; ++k)
-    if (zero_D_[k]) D_[k].setZero();
-  const double* val = A.valuePtr();
-  for (const CopyRun& r : runs_) std::copy(val + r.src, val + r.src + r.len, r.dst);
-  bool ok_top = true, ok_bottom = true;
-  int bad_top = -1, bad_bottom = -1;
-  if (threads > 1 && mid_ > 0 && mid_ < K - 1) {
+  const bool two = threads > 1 && mid_ > 0 && mid_ < K - 1;
+  values_ = A.valuePtr();
+  hint_symmetric_ = symmetric;
+  // Cholesky levels where allowed (see Prepare); a Cholesky block that is not positive definite
+  // sends the whole matrix to the LU (which reads the blocks from A again).
+  for (const bool allow_cholesky : {true, false}) {
+    bool ok_top = true, ok_bottom = true;
+    int bad_top = -1, bad_bottom = -1;
+    if (two) {
 #pragma omp parallel sections num_threads(2)
-    {
+      {
 #pragma omp section
-      ok_top = Sweep(true, &bad_top);
+        ok_top = Sweep(true, allow_cholesky, &bad_top);
 #pragma omp section
-      ok_bottom = Sweep(false, &bad_bottom);
+        ok_bottom = Sweep(false, allow_cholesky, &bad_bottom);
+      }
+    } else {
+      ok_top = Sweep(true, allow_cholesky, &bad_top);
+      ok_bottom = ok_top && Sweep(false, allow_cholesky, &bad_bottom);
     }
-  } else {
-    ok_top = Sweep(true, &bad_top);
-    ok_bottom = ok_top && Sweep(false, &bad_bottom);
-  }
-  int bad = !ok_top ? bad_top : !ok_bottom ? bad_bottom : -1;
-  if (bad < 0) {
-    if (mid_ + 1 < K) D_[mid_].noalias() -= U_[mid_] * X_[mid_ + 1];
-    if (!FactorBlock(D_[mid_], &lu_[mid_])) bad = mid_;
-  }
-  if (bad >= 0) {
+    int bad = !ok_top ? bad_top : !ok_bottom ? bad_bottom : -1;
+    bool tried_cholesky = false;
+    if (bad < 0) {
+      // The middle: its updates from both sides are whole (not only the lower triangle).
+      Eigen::MatrixXd& M = D_[mid_];
+      const int n = size_[mid_];
+      if (mid_ == 0) LoadDiagonal(0);  // (no top sweep read it)
+      if (mid_ + 1 < K) {
+        const int j = mid_ + 1;
+        if (chol_[j]) M.noalias() -= X_[j] * X_[j].transpose();
+        else M.noalias() -= X_[j] * H_[j].transpose();
+      }
+      chol_[mid_] = allow_cholesky && (hint_symmetric_ || raw_symmetric_[mid_]) && (mid_ == 0 || chol_[mid_ - 1]) &&
+                    (mid_ + 1 == K || chol_[mid_ + 1]);
+      tried_cholesky = chol_[mid_];
+      if (chol_[mid_] ? !dense::Cholesky(n, M.data(), n) : !dense::LU(n, M.data(), n, piv_[mid_].data())) bad = mid_;
+      else dense::InvertDiagonal(n, M.data(), n, inv_[mid_].data());
+    } else {
+      tried_cholesky = chol_[bad];
+    }
+    if (bad < 0) return true;
     if (std::getenv("ALE_DEBUG_BLOCKLU"))
-      std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): singular block\n", bad, K, size_[bad], mid_);
-    return false;
+      std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): %s\n", bad, K, size_[bad], mid_,
+                   tried_cholesky ? "not positive definite, LU instead" : "singular block");
+    if (!allow_cholesky || !tried_cholesky) break;
   }
-  return true;
+  return false;
+}
+
+int BlockTridiagonalLU::cholesky_levels() const {
+  int c = 0;
+  for (char x : chol_) c += x ? 1 : 0;
+  return c;
 }
 
 Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
   const int K = num_levels(), N = static_cast<int>(perm_.size());
-  Eigen::VectorXd g(N), t;
+  Eigen::VectorXd g(N);
   for (int p = 0; p < N; ++p) g[p] = b[perm_[p]];
   const auto seg = [&](int k) { return g.segment(start_[k], size_[k]); };
-  // Forward elimination from both ends: g_k ← S_k⁻¹ (g_k − L_k g_{k−1}) above the middle,
-  // g_k ← T_k⁻¹ (g_k − U_k g_{k+1}) below it; then the middle level.
+  // Forward from both ends towards the middle: g_k −= X_j g_j from the level j before it in its
+  // sweep, then g_k ← C_k⁻¹ g_k (Cholesky) or L_k⁻¹ P_k g_k (LU); the middle level solved whole;
+  // back outwards: g_k ← C_k⁻ᵀ (g_k − Y_kᵀ g_j) or U_k⁻¹ (g_k − H_k g_j) with j its neighbour
+  // towards the middle (X_k = Y_k or G_k, H_[k] = H_kᵀ).
+  const auto forward = [&](int k) {
+    const int n = size_[k];
+    if (chol_[k]) dense::CholeskyForward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
+    else dense::LUForward(n, D_[k].data(), n, piv_[k].data(), seg(k).data());
+  };
+  const auto backward = [&](int k) {
+    const int n = size_[k];
+    if (chol_[k]) dense::CholeskyBackward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
+    else dense::LUBackward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
+  };
+  const auto Bk = [&](int k) -> const Eigen::MatrixXd& { return chol_[k] ? X_[k] : H_[k]; };  // back substitution
   for (int k = 0; k < mid_; ++k) {
-    t = seg(k);
-    if (k > 0) t.noalias() -= L_[k] * seg(k - 1);
-    seg(k) = lu_[k].solve(t);
+    if (k > 0) seg(k).noalias() -= X_[k - 1] * seg(k - 1);
+    forward(k);
   }
   for (int k = K - 1; k > mid_; --k) {
-    t = seg(k);
-    if (k + 1 < K) t.noalias() -= U_[k] * seg(k + 1);
-    seg(k) = lu_[k].solve(t);
+    if (k + 1 < K) seg(k).noalias() -= X_[k + 1] * seg(k + 1);
+    forward(k);
   }
-  t = seg(mid_);
-  if (mid_ > 0) t.noalias() -= L_[mid_] * seg(mid_ - 1);
-  if (mid_ + 1 < K) t.noalias() -= U_[mid_] * seg(mid_ + 1);
-  seg(mid_) = lu_[mid_].solve(t);
-  // Back substitution outwards from the middle.
-  for (int k = mid_ - 1; k >= 0; --k) seg(k).noalias() -= X_[k] * seg(k + 1);
-  for (int k = mid_ + 1; k < K; ++k) seg(k).noalias() -= X_[k] * seg(k - 1);
+  if (mid_ > 0) seg(mid_).noalias() -= X_[mid_ - 1] * seg(mid_ - 1);
+  if (mid_ + 1 < K) seg(mid_).noalias() -= X_[mid_ + 1] * seg(mid_ + 1);
+  forward(mid_);
+  backward(mid_);
+  for (int k = mid_ - 1; k >= 0; --k) {
+    seg(k).noalias() -= Bk(k).transpose() * seg(k + 1);
+    backward(k);
+  }
+  for (int k = mid_ + 1; k < K; ++k) {
+    seg(k).noalias() -= Bk(k).transpose() * seg(k - 1);
+    backward(k);
+  }
   Eigen::VectorXd x(N);
   for (int p = 0; p < N; ++p) x[perm_[p]] = g[p];
   return x;
