@@ -194,6 +194,40 @@ TEST_F(SceneBridge, CraneGuideCarriesTheWeightAndMergesCleanly) {
   EXPECT_LT(double(r.summary["results"]["max_coupling_slope_error"]), 1e-9);
 }
 
+TEST_F(SceneBridge, CraneMergeEnergyJumpVanishesWithTheMesh) {
+  // The crane's merge keeps both momenta to round-off, but its energy jump (1.3e-4 J at the
+  // defaults, L_max / L_min / nominal = 0.9 / 0.3 / 0.6 m) is not restored: the patch's state is
+  // at a stationary point of the potential over the coordinates the remap may move (its
+  // first-order change along the steepest direction is 5e-8 J per unit step against a 1.1e-4 J
+  // excess), and the strip, hoisted almost rigidly under the payload's tension, has too little
+  // deformation velocity to carry it. The excess is the strain energy of the coarser mesh at the
+  // guide, where the strip is clamped by the guide and bends over sqrt(EI/T) ≈ 0.7 m (a boundary
+  // layer three merged elements long): a discretisation difference, which must vanish with the
+  // element length h like the cubic elements' bending-energy error. Measured (one run each): 1.3e-4,
+  // 1.1e-5, 2.5e-7 J at h, h/2, h/4 — a factor 45 from h/2 to h/4; asserted: at least 8 (third
+  // order), and below 1e-6 J at h/4, where the strip's kinetic energy from the slewing alone is
+  // ≈ 0.26 J (2.9 kg at 0.42 m/s).
+  const auto b = ale_test::RunSceneInDir(
+      "crane", {{"L_max", "0.45"}, {"L_min", "0.15"}, {"nominal", "0.3"}, {"elements", "10"}, {"t_end", "2.05"}},
+      dir_ / "half");
+  const auto c = ale_test::RunSceneInDir(
+      "crane", {{"L_max", "0.225"}, {"L_min", "0.075"}, {"nominal", "0.15"}, {"elements", "20"}, {"t_end", "1.3"}},
+      dir_ / "quarter");
+  ASSERT_EQ(b.outcome.status, "ok") << b.outcome.message;
+  ASSERT_EQ(c.outcome.status, "ok") << c.outcome.message;
+  for (const auto* r : {&b, &c}) {
+    int removes = 0;
+    for (const auto& e : r->summary["events"]) removes += e["kind"] == "remove";
+    EXPECT_EQ(removes, 1);
+    EXPECT_LT(double(r->summary["results"]["max_momentum_jump"]), 1e-12);
+    EXPECT_LT(double(r->summary["results"]["max_angular_momentum_jump"]), 1e-12);
+  }
+  const double jb = b.summary["results"]["max_remesh_energy_jump_J"], jc = c.summary["results"]["max_remesh_energy_jump_J"];
+  std::printf("crane merge energy jump: %.3e J (h/2), %.3e J (h/4), ratio %.1f\n", jb, jc, jb / jc);
+  EXPECT_GT(jb / jc, 8.0);
+  EXPECT_LT(jc, 1e-6);
+}
+
 TEST_F(SceneBridge, HubDeployOnAFreeHubConservesAngularMomentum) {
   // A free hub (J = 5 kg m², 1 rad/s) deploys the beam at 0.1 m/s: nothing external acts about
   // the pin, so L_z is conserved and the hub slows down as the beam's inertia grows. Independent
