@@ -258,6 +258,8 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
   // version 4: the kept matrices' back-off (plug-in integrator, bridge stepper)
   w.Pod<std::int32_t>(c.ga_backoff_steps), w.Pod<std::int32_t>(c.ga_backoff_length);
   w.Pod<std::int32_t>(c.stepper.tangent.backoff_steps), w.Pod<std::int32_t>(c.stepper.tangent.backoff_length);
+  // version 5: the contraction rate last measured with a kept matrix (plug-in, bridge stepper)
+  w.Pod(c.ga_theta), w.Pod(c.stepper.tangent.theta);
   w.Pod<std::uint64_t>(c.columns.size());
   for (const auto& s : c.columns) w.Str(s);
   w.Pod<std::int64_t>(c.rows), w.Pod<std::int64_t>(c.history_bytes);
@@ -351,6 +353,7 @@ Checkpoint ReadCheckpoint(const std::string& path) {
     c.ga_backoff_steps = r.Pod<std::int32_t>(), c.ga_backoff_length = r.Pod<std::int32_t>();
     c.stepper.tangent.backoff_steps = r.Pod<std::int32_t>(), c.stepper.tangent.backoff_length = r.Pod<std::int32_t>();
   }
+  if (version >= 5) c.ga_theta = r.Pod<double>(), c.stepper.tangent.theta = r.Pod<double>();
   for (std::size_t i = 0, n = r.Count(8); i < n; ++i) c.columns.push_back(r.Str());
   c.rows = r.Pod<std::int64_t>(), c.history_bytes = r.Pod<std::int64_t>();
   c.last_row = r.Reals();
@@ -389,6 +392,7 @@ void CaptureState(const Model& m, const GeneralizedAlpha& ga, long step, Checkpo
   const KeptTangent k = ga.kept_tangent();
   c->ga_tangent_uses = k.uses;
   c->ga_backoff_steps = k.backoff_steps, c->ga_backoff_length = k.backoff_length;
+  c->ga_theta = k.theta;
   if (k.uses >= 0) {
     c->ga_tangent_t = k.t, c->ga_tangent_h = k.h;
     c->ga_tangent_q = k.q, c->ga_tangent_v = k.v, c->ga_tangent_qdd = k.qdd, c->ga_tangent_lambda = k.lambda;
@@ -413,6 +417,7 @@ void RestoreState(const Checkpoint& c, Model* m, GeneralizedAlpha* ga) {
   ga->set_next_step_size(c.ga_next_step);
   KeptTangent k;
   k.backoff_steps = c.ga_backoff_steps, k.backoff_length = c.ga_backoff_length;
+  k.theta = c.ga_theta;
   if (c.ga_tangent_uses >= 0) {
     if (c.ga_tangent_q.size() != m->num_unknowns() || c.ga_tangent_v.size() != m->num_unknowns() ||
         c.ga_tangent_qdd.size() != m->num_unknowns())

@@ -21,7 +21,9 @@
 // appends the back-off of modified Newton's kept matrix (KeptTangent::backoff_*) of the plug-in
 // integrator and of the bridge stepper's; older files are read as having none. Version 5 appends
 // to the statics block modified Newton's kept matrix (StaticProgress::tangent_*: solves made,
-// the load factor and iterate it was assembled at); older files are read as keeping none.
+// the load factor and iterate it was assembled at); older files are read as keeping none. Version 5
+// also appends, after the back-off, the contraction rate last measured with a kept matrix
+// (KeptTangent::theta) of the plug-in integrator and of the bridge stepper's (older: 0).
 // written to DIR/checkpoint.bin.tmp, fsync'ed, then renamed over DIR/checkpoint.bin, so a reader
 // sees the previous checkpoint or the new one, never a torn file.
 #pragma once
@@ -70,6 +72,8 @@ struct Checkpoint {
   Eigen::VectorXd ga_tangent_q, ga_tangent_v, ga_tangent_qdd, ga_tangent_lambda;
   /// Its back-off across steps (KeptTangent::backoff_*; version 4, else 0 and 1).
   int ga_backoff_steps = 0, ga_backoff_length = 1;
+  /// The contraction rate last measured with a kept matrix (KeptTangent::theta; version 5, else 0).
+  double ga_theta = 0.0;
   std::vector<double> layers;  ///< moving beams: material coordinates of the node layers
   /// A scene's own running values (damping work, maxima, ...), by name.
   std::vector<std::pair<std::string, double>> values;

@@ -14,15 +14,24 @@ namespace {
 // `tangent` defaults to mixed where the scene is a large-rotation statics (helix: same
 // equilibrium, 2x fewer iterations at 1000 load steps, 12x at 100); the dynamic scenes' small
 // increments gain nothing from it (pendulum, deploy: the same iteration counts).
-// `reuse_tangent` defaults to 5 on the pendulum (modified Newton across steps: 0.60 against
-// 1.36 ms per step at 8 elements, the tip equal to 1e-13; docs/benchmarks.md) and to full
-// Newton on the scenes with statics, where reusing the tangent costs more iterations than it saves.
+// The pendulum defaults to modified Newton across steps (`reuse_tangent` 20: 0.45 against
+// 0.60 ms per step with 5 at 8 elements, AVX2; the tip and the energy drift equal to 1e-9),
+// with the library's Newton tolerances. Looser ones are the fastest setting at the tip's
+// accuracy (`residual_tol=1e-7 increment_tol=1e-5`: one solve per step, 0.24 ms, the tip at
+// t = 0.25 s within 5e-8 m against a time-discretisation error of 2e-5 m at dt = 1e-3) but
+// let the energy rise above its initial value by up to 1.9e-6 of the peak kinetic energy
+// instead of 6.7e-7 (docs/benchmarks.md), so they are not the default.
+// The scenes with statics keep full Newton: reusing the tangent costs more iterations than it
+// saves there.
 // The helix's continuation defaults (200 load steps, a cubic predictor, tolerances 1e4 looser
 // between history rows) reach the end state of the paper's 1000 steps to 1e-13 m in 27 s
 // instead of 90 s (AVX2); 100 steps need more iterations per step and cut increments (32 s).
-std::vector<ParamSpec> SolverParams(const char* tangent = "standard", int reuse = 1) {
-  return {QuadratureParam(), ElasticPathParam(), LinearSolverParam("blocklu"), ReuseTangentParam(reuse), ThreadsParam(),
-          TangentParam(tangent)};
+std::vector<ParamSpec> SolverParams(const char* tangent = "standard", int reuse = 1, const char* residual_tol = "1e-8",
+                                    const char* increment_tol = "1e-9") {
+  std::vector<ParamSpec> p = {QuadratureParam(), ElasticPathParam(), LinearSolverParam("blocklu"), ReuseTangentParam(reuse),
+                              ThreadsParam(), TangentParam(tangent)};
+  for (auto& s : NewtonTolParams(residual_tol, increment_tol)) p.push_back(std::move(s));
+  return p;
 }
 
 void Append(std::vector<ParamSpec>* a, const std::vector<ParamSpec>& b) { a->insert(a->end(), b.begin(), b.end()); }
@@ -211,7 +220,7 @@ class PendulumScene : public Scene {
         RhoInfParam("1"),
         OutputEveryParam(1),
     };
-    Append(&p, SolverParams("standard", 5));
+    Append(&p, SolverParams("standard", 20));
     p.push_back(CheckpointEveryParam());
     p.push_back(LockingParam("none"));  // 0.5 m x 0.1 m x 0.1 m: a stocky body, not a thin one
     return p;

@@ -120,6 +120,17 @@ ParamSpec CheckpointEveryLoadParam() {
                    "only when interrupted",
                    0.0, 1.0);
 }
+std::vector<ParamSpec> NewtonTolParams(const char* residual_tol, const char* increment_tol) {
+  return {RealParam("residual_tol", residual_tol, "-",
+                    "Newton converges when the residual is below this fraction of the system's force scale (or its "
+                    "Jacobi-scaled form below it times 1 + |q|) and the increment test passes",
+                    1e-16, 1e-2, true),
+          RealParam("increment_tol", increment_tol, "-",
+                    "... and the increment, max |dq| / (1 + max |q|), is below this (with a kept matrix: the error it "
+                    "leaves, estimated from the contraction rate theta as theta / (1 - theta) times the increment)",
+                    1e-16, 1e-2, true)};
+}
+
 ParamSpec ReuseTangentParam(int def) {
   return IntParam("reuse_tangent", def,
                   "Newton solves per factorised tangent (1 = full Newton; dynamics keep the factorisation across "
@@ -166,8 +177,11 @@ NewtonOptions NewtonOptionsFrom(const ParamSet& p) {
   NewtonOptions o;
   o.linear_solver = ParseLinearSolverKind(p.choice("linear_solver"));
   o.reuse_tangent = p.integer("reuse_tangent");
-  for (const auto& [name, value] : p.resolved())
+  for (const auto& [name, value] : p.resolved()) {
     if (name == "tangent") o.mixed_tangent = p.choice("tangent") == "mixed";
+    if (name == "residual_tol") o.residual_tol = p.real("residual_tol");
+    if (name == "increment_tol") o.increment_tol = p.real("increment_tol");
+  }
   return o;
 }
 
@@ -197,8 +211,9 @@ double SectionTwist(const Mat3& F, const Vec3& axis0, const Vec3& d1_0) {
 
 std::vector<double> BeamSensors::Tip(const Model& m, double h) const {
   const Vec3 X(0.5 * width, 0.5 * height, h);
-  const Vec3 r = m.Position(body, X);
-  const Mat3 F = m.Gradient(body, X);
+  Vec3 r;
+  Mat3 F;
+  m.Interpolate(body, X, m.q(), false, &r, &F);  // position and gradient from one shape evaluation
   return {r.x(), r.y(), r.z(), SectionTwist(F, axis0, d1_0)};
 }
 

@@ -30,6 +30,9 @@ ParamSpec AdaptiveParam();
 std::vector<ParamSpec> ContinuationParams(int predictor_order, const std::string& loosening);
 ParamSpec OutputEveryParam(int def);
 ParamSpec ReuseTangentParam(int def = 1);
+/// `residual_tol`, `increment_tol`: Newton's tolerances (NewtonOptions; NewtonOptionsFrom reads
+/// them where a scene has them).
+std::vector<ParamSpec> NewtonTolParams(const char* residual_tol, const char* increment_tol);
 /// `tangent`: standard | mixed (mixed-stress Newton, NewtonOptions::mixed_tangent).
 ParamSpec TangentParam(const std::string& def);
 /// `threads`: threads of the element loop (ale::Model::SetThreads; results identical for any count).

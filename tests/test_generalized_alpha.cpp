@@ -870,3 +870,46 @@ TEST(GeneralizedAlphaSteps, ModifiedNewtonOnANonlinearSystemKeepsFullNewtonsAccu
   EXPECT_LT(worst, 1e-7);  // increment_tol 1e-9 (1 + |q|), amplified over 8 periods
   EXPECT_LT(gb.factorizations(), ga.factorizations() / 2);
 }
+
+TEST(GeneralizedAlphaSteps, CarriedMatrixJudgesItsFirstIncrementWithTheLastMeasuredRate) {
+  // With a kept matrix the increment test needs the contraction rate θ; a sub-step's own θ is
+  // known from its second increment on. The rate last measured is carried into the next
+  // sub-steps (KeptTangent::theta), so that a first increment already below the tolerance ends
+  // the step after one solve, as it does with a fresh matrix (before: always at least two).
+  // Duffing at h = 2 ms with tolerances of 1e-4, which the first corrections meet (increments
+  // ~2e-5, residuals ~1e-5 of the force scale): modified Newton (reuse 20) must then take about
+  // one solve per step. Its iterates are converged to the tolerance asked, not beyond as full
+  // Newton's quadratic step makes them (residual 1e-9): measured 2.0e-3 against a tightly
+  // converged run over the 8 periods (full Newton at 1e-4: 3e-8), bound 1e-2 (a 1 % phase error
+  // of the unit amplitude).
+  GeneralizedAlphaOptions tight, full, modified;
+  tight.rho_inf = full.rho_inf = modified.rho_inf = 1.0;
+  tight.newton.residual_tol = tight.newton.increment_tol = 1e-12;
+  full.newton.residual_tol = modified.newton.residual_tol = 1e-4;
+  full.newton.increment_tol = modified.newton.increment_tol = 1e-4;
+  modified.newton.reuse_tangent = 20;
+  Duffing r, a, b;
+  GeneralizedAlpha gr(r, tight), ga(a, full), gb(b, modified);
+  gr.Initialize(0.0);
+  ga.Initialize(0.0);
+  gb.Initialize(0.0);
+  double err_full = 0.0, err_mod = 0.0;
+  long solves = 0;
+  for (int k = 1; k <= 1000; ++k) {
+    ASSERT_TRUE(gr.Step(2e-3 * k - gr.time()).ok);
+    ASSERT_TRUE(ga.Step(2e-3 * k - ga.time()).ok);
+    const StepReport rep = gb.Step(2e-3 * k - gb.time());
+    ASSERT_TRUE(rep.ok);
+    solves += rep.newton_iterations;
+    err_full = std::max(err_full, std::abs(a.x() - r.x()));
+    err_mod = std::max(err_mod, std::abs(b.x() - r.x()));
+  }
+  const ale::KeptTangent k = gb.kept_tangent();
+  std::printf("Duffing, tolerances 1e-4: modified Newton (reuse 20) %.3f solves per step, last theta %.3g; "
+              "error vs tight: modified %.2e, full Newton %.2e\n",
+              solves / 1000.0, k.theta, err_mod, err_full);
+  EXPECT_GT(k.theta, 0.0);
+  EXPECT_LT(k.theta, 0.5);
+  EXPECT_LT(solves, 1100);
+  EXPECT_LT(err_mod, 1e-2);
+}

@@ -225,12 +225,15 @@ std::size_t VersionThreeBlocks(const std::string& all) {
   return at == std::string::npos ? std::string::npos : at + key.size() + sizeof(double);
 }
 constexpr std::size_t kVersionFourBlock = 4 * 4;
+constexpr std::size_t kVersionFiveRates = 2 * 8;  // after the back-off: the two contraction rates
 
+/// Makes a Sample() file of version 3 from one of version 5: erases the version-4 back-off
+/// block and the version-5 rates that follow it.
 void EraseVersionFourBlock(std::string* all) {
   const std::size_t flags = VersionThreeBlocks(*all);
   ASSERT_NE(flags, std::string::npos);
   ASSERT_EQ(all->substr(flags, 2), std::string("\0\0", 2));
-  all->erase(flags + 2, kVersionFourBlock);
+  all->erase(flags + 2, kVersionFourBlock + kVersionFiveRates);
 }
 
 void EraseVersionThreeBlocks(std::string* all) {
@@ -287,6 +290,8 @@ TEST_F(SceneCheckpoint, BridgeAndStaticsBlocksRoundTripBitForBit) {
   c.statics.tangent_uses = 2, c.statics.tangent_lambda = 0.375;
   c.statics.tangent_q = Eigen::VectorXd::Constant(5, -7), c.statics.tangent_mu = Eigen::VectorXd::Constant(2, 1e-300);
   s.tangent.backoff_steps = 3, s.tangent.backoff_length = 8;
+  s.tangent.theta = 0.3125;
+  c.ga_theta = 0.0625;
   ale::scenes::WriteCheckpoint(path, c);
   const Checkpoint r = ale::scenes::ReadCheckpoint(path);
   ASSERT_TRUE(r.has_stepper);
@@ -333,6 +338,8 @@ TEST_F(SceneCheckpoint, BridgeAndStaticsBlocksRoundTripBitForBit) {
   EXPECT_EQ(r.statics.tangent_mu, c.statics.tangent_mu);
   EXPECT_EQ(g.tangent.backoff_steps, 3);
   EXPECT_EQ(g.tangent.backoff_length, 8);
+  EXPECT_EQ(g.tangent.theta, 0.3125);
+  EXPECT_EQ(r.ga_theta, 0.0625);
   EXPECT_EQ(r.results.size(), 2u);  // what follows the blocks is read in place
 }
 
@@ -347,6 +354,7 @@ TEST_F(SceneCheckpoint, VersionFourFileIsReadWithoutAStaticsKeptMatrix) {
   c.statics.lambda = 0.5, c.statics.increment = 0.25, c.statics.steps = 2;
   c.statics.mu = Eigen::VectorXd::Constant(1, 3), c.statics.q_prev = Eigen::VectorXd::Constant(2, 4), c.statics.mu_prev = c.statics.mu;
   c.ga_backoff_steps = 0x5a5a5a5a, c.ga_backoff_length = 0x3c3c3c3c;
+  c.ga_theta = 0.125;
   ale::scenes::WriteCheckpoint(path, c);
   std::string all = Slurp(path);
   std::string record(32, '\0');
@@ -355,12 +363,14 @@ TEST_F(SceneCheckpoint, VersionFourFileIsReadWithoutAStaticsKeptMatrix) {
   std::memcpy(&backoff[0], &c.ga_backoff_steps, 4), std::memcpy(&backoff[4], &c.ga_backoff_length, 4);
   const std::size_t at = all.find(record + backoff);
   ASSERT_NE(at, std::string::npos);
+  all.erase(at + 32 + kVersionFourBlock, kVersionFiveRates);  // the version-5 rates after the back-off
   all.erase(at, 32);
   Reseal(&all, 4);
   std::ofstream(path, std::ios::binary | std::ios::trunc) << all;
   const Checkpoint r = ale::scenes::ReadCheckpoint(path);
   ASSERT_TRUE(r.has_statics);
   EXPECT_EQ(r.statics.tangent_uses, -1);
+  EXPECT_EQ(r.ga_theta, 0.0);  // version 4: no rate
   EXPECT_EQ(r.statics.mu_prev, c.statics.mu_prev);
   EXPECT_EQ(r.ga_backoff_length, c.ga_backoff_length);
   EXPECT_EQ(r.events.size(), 1u);
@@ -469,6 +479,20 @@ TEST_F(SceneCheckpoint, ModifiedNewtonResumeEqualsUninterruptedRun) {
   std::string err;
   ASSERT_EQ(Cli({"resume", (dir_ / "b").string()}, &err), 0) << err;
   ExpectSameRun(dir_ / "ref", dir_ / "b");
+
+  // Tolerances a kept matrix's first increment meets: the rate θ last measured decides whether a
+  // step ends after one solve, so the checkpoint must carry it (KeptTangent::theta).
+  const std::map<std::string, std::string> loose{{"t_end", "0.35"}, {"elements", "2"}, {"reuse_tangent", "20"},
+                                                 {"residual_tol", "1e-6"}, {"increment_tol", "3e-5"}};
+  ASSERT_EQ(RunCli("pendulum", loose, dir_ / "ref_loose"), 0);
+  auto loose_with = loose;
+  loose_with["checkpoint_every"] = "0.1";
+  ASSERT_EQ(RunCli("pendulum", loose_with, dir_ / "loose"), 0);
+  const Checkpoint cl = ale::scenes::ReadCheckpoint((dir_ / "loose" / "checkpoint.bin").string());
+  EXPECT_GT(cl.ga_theta, 0.0);
+  Garble(dir_ / "loose" / "history.csv", 1 + cl.rows + 10);
+  ASSERT_EQ(Cli({"resume", (dir_ / "loose").string()}, &err), 0) << err;
+  ExpectSameRun(dir_ / "ref_loose", dir_ / "loose");
 }
 
 // Dynamic cantilever with mass damping (the damping work E_damp is a running integral the

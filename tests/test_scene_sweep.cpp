@@ -452,9 +452,11 @@ TEST_F(SweepCli, RandomSweepIsReproducibleFromItsSeed) {
 }
 
 TEST_F(SweepCli, FailedPointGivesStatusOneAndIsNamed) {
-  // dt = 0.5 inverts the pendulum's element at t = 1.28 (the scene fails); dt = 0.01 is fine.
-  const auto r = AleScene({"sweep", "pendulum", "--set", "elements=1", "--set", "t_end=2", "--grid", "dt=0.01,0.5",
-                           "--out", "f"},
+  // dt = 0.5 with reuse_tangent = 5 inverts the pendulum's element at t = 1.31 (the scene
+  // fails; full Newton and longer reuse happen to get through with a wrong energy); dt = 0.01
+  // is fine.
+  const auto r = AleScene({"sweep", "pendulum", "--set", "elements=1", "--set", "t_end=2", "--set", "reuse_tangent=5",
+                           "--grid", "dt=0.01,0.5", "--out", "f"},
                           dir());
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_TRUE(Contains(r.err, "point 1 failed")) << r.err;

@@ -130,6 +130,7 @@ KeptTangent GeneralizedAlpha::kept_tangent() const {
   KeptTangent none;
   none.backoff_steps = kept_.backoff_steps;
   none.backoff_length = kept_.backoff_length;
+  none.theta = kept_.theta;
   return none;
 }
 
@@ -140,8 +141,10 @@ bool GeneralizedAlpha::RestoreTangent(const KeptTangent& k) {
              "must be in 0..256");
   ThrowIfNot(k.backoff_length >= 1 && k.backoff_length <= kMaxBackoff, who, "backoff_length", k.backoff_length,
              "must be in 1..256");
+  ThrowIfNot(k.theta >= 0.0 && std::isfinite(k.theta), who, "theta", k.theta, "must be finite and >= 0");
   kept_.backoff_steps = k.backoff_steps;
   kept_.backoff_length = k.backoff_length;
+  kept_.theta = k.theta;
   if (k.uses < 0 || opt_.newton.reuse_tangent <= 1) return false;
   const char* w = "ale::GeneralizedAlpha::RestoreTangent";
   const int n = sys_.num_unknowns(), m = sys_.num_multipliers();
@@ -241,14 +244,21 @@ bool GeneralizedAlpha::TryStep(double h, int* iterations, std::string* why, doub
     chk.jacobi_residual = JacobiScaledResidual(diag_, r, cK) / (1.0 + q.lpNorm<Eigen::Infinity>());
     chk.constraint = m ? phi.lpNorm<Eigen::Infinity>() : 0.0;
     // Modified Newton converges linearly, at the rate θ = |Δ_k| / |Δ_{k−1}| of two increments
-    // with the same matrix: the error left after Δ_k is about θ/(1 − θ) |Δ_k| (Hairer & Wanner,
-    // simplified Newton), so the increment test takes that, and an increment of a stale matrix
-    // counts only once θ is measured in this step (θ ≥ 1: not converging). (This guards the
-    // test against a stale matrix's small increments; it does not make modified Newton match
-    // full Newton on `spinup`, whose spin-up amplifies tolerance-level differences ~1e6 between
+    // with the same matrix: the error left in the iterate after Δ_k is about θ/(1 − θ) |Δ_k|
+    // (Hairer & Wanner, Solving ODEs II, IV.8, simplified Newton); the increment test takes that
+    // estimate, but never less than the increment itself, as for a fresh matrix (tried: the
+    // estimate alone let modified Newton drift 1.4e-4 from full Newton on a Duffing oscillator
+    // and 0.24 m on `spinup` by t = 6 s at the default tolerances), and θ ≥ 1 means not
+    // converging. θ is measured from the second increment of a sub-step on; the first increment of a carried matrix is judged with
+    // the rate last measured with a kept matrix, inflated as θ^0.8 (RADAU5's η_old^0.8: the
+    // matrix has aged by a step), when that rate was well below the stall threshold ½; otherwise
+    // it waits for this sub-step's θ. (The estimate does not make modified Newton match full
+    // Newton on `spinup`, whose spin-up amplifies tolerance-level differences ~1e6 between
     // t = 6 and 7.5 s: docs/benchmarks.md.)
     const bool measured = !fresh && it >= 2 && prev_inc > 0.0;
-    const double theta = measured ? inc / prev_inc : 1.0;
+    if (measured) kept_.theta = inc / prev_inc;
+    const bool estimated = !fresh && !measured && it == 1 && kept_.theta > 0.0 && kept_.theta < 0.5;
+    const double theta = measured ? kept_.theta : estimated ? std::pow(kept_.theta, 0.8) : 1.0;
     chk.increment = fresh ? inc : theta < 1.0 ? inc * std::max(1.0, theta / (1.0 - theta)) : 1e300;
     chk.fresh_matrix = fresh;
     const double res = chk.force_residual;

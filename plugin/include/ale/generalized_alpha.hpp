@@ -76,6 +76,11 @@ struct KeptTangent {
   /// The back-off of the reuse across steps (kept whether or not a matrix is): sub-steps that
   /// still start with a fresh matrix, and the length of the next back-off.
   int backoff_steps = 0, backoff_length = 1;
+  /// The contraction rate θ = |Δ_k| / |Δ_{k−1}| last measured with a kept matrix (0: none yet;
+  /// kept whether or not a matrix is). The first increment of a carried matrix in the next
+  /// sub-step is judged with it (Hairer & Wanner's η_old^0.8), so that a step can end after one
+  /// solve when that increment is small enough.
+  double theta = 0.0;
 };
 
 class GeneralizedAlpha {
