@@ -17,10 +17,11 @@ namespace {
 // The pendulum defaults to modified Newton across steps (`reuse_tangent` 20: 0.45 against
 // 0.60 ms per step with 5 at 8 elements, AVX2; the tip and the energy drift equal to 1e-9),
 // with the library's Newton tolerances. Looser ones are the fastest setting at the tip's
-// accuracy (`residual_tol=1e-7 increment_tol=1e-5`: one solve per step, 0.24 ms, the tip at
-// t = 0.25 s within 5e-8 m against a time-discretisation error of 2e-5 m at dt = 1e-3) but
-// let the energy rise above its initial value by up to 1.9e-6 of the peak kinetic energy
-// instead of 6.7e-7 (docs/benchmarks.md), so they are not the default.
+// accuracy (`residual_tol=1e-6 increment_tol=3e-5`: one solve per step, 0.24 ms, the tip at
+// t = 0.25 s within 4.5e-8 m against a time-discretisation error of 2e-5 m at dt = 1e-3) but
+// let the energy rise above its initial value by up to 1.5e-6 of the peak kinetic energy at
+// 8 elements (tight: never above it) and 3.4e-6 at 1 element with rho_inf = 0.8 (tight: 6.7e-7;
+// docs/benchmarks.md), so they are not the default.
 // The scenes with statics keep full Newton: reusing the tangent costs more iterations than it
 // saves there.
 // The helix's continuation defaults (200 load steps, a cubic predictor, tolerances 1e4 looser
