@@ -42,6 +42,17 @@ EOF
 }
 
 QUICK="${QUICK:-0}"
+# The machine the times are from: processor, the build's instruction set, measured FMA peak.
+{
+  model="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//' || true)"
+  isa="AVX2 + FMA"; grep -qw avx512f /proc/cpuinfo && isa="AVX-512"
+  arch="$(grep -m1 '^ALE_ARCH:' "$BUILD/CMakeCache.txt" 2>/dev/null | cut -d= -f2 || true)"
+  peak="not measured (build/bin/bench_peak missing)"
+  if [[ -x "$BUILD/bin/bench_peak" ]]; then
+    peak="$("$BUILD/bin/bench_peak" 2>/dev/null | grep -o 'FLOP/s=[0-9.]*G/s [A-Z0-9-]*' | sed 's/FLOP\/s=//' | tr '\n' ';' | sed 's/;$//; s/;/, /g' || true)"
+  fi
+  echo "$model, $(nproc) vCPUs; processor has $isa; build ALE_ARCH=${arch:-?}; one-core FMA peak (bench_peak, start of the run): ${peak:-?}; $(date -u +%F)."
+} > "$OUT/work_precision_machine.txt"
 echo "work_precision.sh: $(date -u +%FT%TZ), source $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo ?), load $(cut -d' ' -f1-3 /proc/loadavg)" >&2
 
 # 1. cantilever statics, tip deflection vs Timoshenko beam theory (analytic; small load).
@@ -67,8 +78,10 @@ for ls in blocklu sparselu klu umfpack auto; do run pendulum_solver pendulum "$l
 for th in 1 2; do run pendulum_threads pendulum "threads${th}" --set elements=8 --set threads=$th; done
 #    Newton: full (reuse_tangent = 1) vs modified Newton keeping the factorisation for k solves,
 #    across steps; 8 elements and 1 element (the two sizes of Chrono's published figures).
-for r in 1 2 3 5 8 10; do run pendulum_newton pendulum "e8_reuse${r}" --set elements=8 --set reuse_tangent=$r; done
-for r in 1 5; do run pendulum_newton pendulum "e1_reuse${r}" --set elements=1 --set reuse_tangent=$r; done
+for r in 1 2 3 5 8 10 20; do run pendulum_newton pendulum "e8_reuse${r}" --set elements=8 --set reuse_tangent=$r; done
+for r in 1 5 20; do run pendulum_newton pendulum "e1_reuse${r}" --set elements=1 --set reuse_tangent=$r; done
+#    looser Newton tolerances: a kept matrix's first increment ends most steps (one solve per step)
+run pendulum_newton pendulum "e8_reuse20_tol1e-6" --set elements=8 --set residual_tol=1e-6 --set increment_tol=3e-5
 #    numerical dissipation rho_inf (1: none).
 for rho in 1 0.9 0.8 0.6 0.3; do run pendulum_rho pendulum "rho${rho}" --set elements=8 --set rho_inf=$rho; done
 #    history rows (sensors: tip, energies) every step, every 10th, every 100th.
