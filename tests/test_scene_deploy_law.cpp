@@ -94,9 +94,11 @@ double CheckOscillatingRun(const LawRun& r, double L0, double A, double T) {
   // round-off (momenta up to ρAL·v ≈ 11 kg · 5.7 m/s ≈ 60 N s at the peak exit speed).
   EXPECT_LT(r.summary["results"]["max_momentum_jump"].get<double>(), 1e-11);
   EXPECT_LT(r.summary["results"]["max_angular_momentum_jump"].get<double>(), 1e-11);
-  // A merge cannot carry the two-element field exactly (README, known limitations): bounded by
-  // 1e-3 of the largest kinetic energy of the run.
-  EXPECT_LT(jump, 1e-3 * ekin_max);
+  // A merge cannot carry the two-element field exactly (README, known limitations); the remap
+  // restores the energy where a bounded change of the patch's velocity can. Measured
+  // (2026-12-17): 2.5e-5 J = 2.0e-7 of the largest kinetic energy over 2.5 s, 3.6e-4 J = 2.9e-6
+  // over the 1000 events of the stress run (the later merges, after 50 s, jump more). Bound 1e-5.
+  EXPECT_LT(jump, 1e-5 * ekin_max);
   return jump;
 }
 
