@@ -134,7 +134,7 @@ if ref:
              "Same reference; results are identical for every thread count (tested)."),
             ("pendulum_newton", "Pendulum, dt = 1e-3: full vs modified Newton (reuse_tangent)",
              "Same reference. `e8_reuse5`: 8 elements, one factorisation per 5 Newton solves, kept across "
-             "steps (renewed when the residual does not halve); the scene's default is 5. The |Δ tip| is the "
+             "steps (renewed when the residual does not halve); the scene's default is 20. The |Δ tip| is the "
              "discretisation error; modified and full Newton agree to ~1e-13 m."),
             ("pendulum_rho", "Pendulum, 8 elements, dt = 1e-3: numerical dissipation rho_inf",
              "Same reference (rho_inf = 1). rho_inf < 1 damps the high frequencies: the energy drift column "
