@@ -345,16 +345,12 @@ int CmdRun(const std::vector<std::string>& rest, const std::vector<std::string>&
   return r.exit_code;
 }
 
-/// The scene named by DIR/summary.json, or "" (no readable summary); its parameters (as
-/// strings) into *params.
-std::string SummaryScene(const std::string& dir, std::map<std::string, std::string>* params) {
+/// The scene named by DIR/summary.json, or "" (no readable summary).
+std::string SummaryScene(const std::string& dir) {
   std::ifstream in(dir + "/summary.json");
   if (!in) return "";
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded() || !j.contains("scene") || !j["scene"].is_string()) return "";
-  if (j.contains("parameters") && j["parameters"].is_object())
-    for (const auto& [k, v] : j["parameters"].items())
-      if (v.is_string()) (*params)[k] = v.get<std::string>();
   return j["scene"].get<std::string>();
 }
 
@@ -373,17 +369,12 @@ int CmdResume(const std::vector<std::string>& rest, const std::vector<std::strin
   const auto scenes = MakeAllScenes();
   const std::string path = dir + "/" + CheckpointFileName();
   if (::access(path.c_str(), F_OK) != 0) {
-    std::map<std::string, std::string> run_params;
-    const std::string name = SummaryScene(dir, &run_params);
+    const std::string name = SummaryScene(dir);
     if (const Scene* sc = name.empty() ? nullptr : FindScene(scenes, name)) {
       bool can = false;
-      try {  // with the run's own parameters (those of summary.json), else the defaults
-        can = sc->SupportsCheckpoints(ParamSet(sc->params(), run_params));
+      try {
+        can = sc->SupportsCheckpoints(ParamSet(sc->params(), {}));
       } catch (const std::exception&) {
-        try {
-          can = sc->SupportsCheckpoints(ParamSet(sc->params(), {}));
-        } catch (const std::exception&) {
-        }
       }
       if (!can) return UsageError(NotResumable(name), false);
     }

@@ -45,6 +45,15 @@ void AddBeam(ale::Model* m, double L, double s, int elements, const ale::Materia
   m->AddBody(ms, bo);
 }
 
+// The seed's pendulum (0.5 m, 0.1 m square, E = 2e6, ν = 0.3, ρ = 7800), hinged at the two
+// nodes of its root's top edge.
+void AddPendulum(ale::Model* m, int elements) {
+  AddBeam(m, 0.5, 0.1, elements, {2e6, 0.3, 7800});
+  const ale::BoxMesh& mesh = m->mesh(0);
+  m->PinNode(0, mesh.node(0, mesh.ny(), 0));
+  m->PinNode(0, mesh.node(mesh.nx(), mesh.ny(), 0));
+}
+
 // Helix set-up (seed §4.1) with 12 elements, loaded to 3 % of the paper's loads: clamped root,
 // rigid end plate (multipliers), moment fixed in space (non-symmetric tangent).
 void MakeHelix(ale::Model* m, Eigen::VectorXd* mu_out) {
@@ -117,10 +126,7 @@ TEST(BlockLU, MatchesSparseLUOnTheHelixKktMatrix) {
 
 TEST(BlockLU, MatchesSparseLUOnThePendulumIterationMatrix) {
   ale::Model m;
-  AddBeam(&m, 0.5, 0.1, 6, {2e6, 0.3, 7800});
-  const ale::BoxMesh& mesh = m.mesh(0);
-  m.PinNode(0, mesh.node(0, mesh.ny(), 0));
-  m.PinNode(0, mesh.node(mesh.nx(), mesh.ny(), 0));
+  AddPendulum(&m, 6);
   m.SetGravity({0, 0, -9.81});
   m.Finalize();
   ale::GeneralizedAlphaOptions o;
@@ -364,10 +370,7 @@ TEST(BlockLU, LevelsAreTheNodeLayersOfABeam) {
   // next layer's level (1, 89, 48, ...); the levels are the node layers instead: the root
   // layer's 42 unknowns (two pinned nodes), then 48 per layer.
   ale::Model m;
-  AddBeam(&m, 0.5, 0.1, 8, {2e6, 0.3, 7800});
-  const ale::BoxMesh& mesh = m.mesh(0);
-  m.PinNode(0, mesh.node(0, mesh.ny(), 0));
-  m.PinNode(0, mesh.node(mesh.nx(), mesh.ny(), 0));
+  AddPendulum(&m, 8);
   m.Finalize();
   Eigen::VectorXd q, v, a, r, phi;
   m.GetState(&q, &v, &a);

@@ -479,20 +479,6 @@ TEST_F(SceneCheckpoint, ModifiedNewtonResumeEqualsUninterruptedRun) {
   std::string err;
   ASSERT_EQ(Cli({"resume", (dir_ / "b").string()}, &err), 0) << err;
   ExpectSameRun(dir_ / "ref", dir_ / "b");
-
-  // Tolerances a kept matrix's first increment meets: the rate θ last measured decides whether a
-  // step ends after one solve, so the checkpoint must carry it (KeptTangent::theta).
-  const std::map<std::string, std::string> loose{{"t_end", "0.35"}, {"elements", "2"}, {"reuse_tangent", "20"},
-                                                 {"residual_tol", "1e-6"}, {"increment_tol", "3e-5"}};
-  ASSERT_EQ(RunCli("pendulum", loose, dir_ / "ref_loose"), 0);
-  auto loose_with = loose;
-  loose_with["checkpoint_every"] = "0.1";
-  ASSERT_EQ(RunCli("pendulum", loose_with, dir_ / "loose"), 0);
-  const Checkpoint cl = ale::scenes::ReadCheckpoint((dir_ / "loose" / "checkpoint.bin").string());
-  EXPECT_GT(cl.ga_theta, 0.0);
-  Garble(dir_ / "loose" / "history.csv", 1 + cl.rows + 10);
-  ASSERT_EQ(Cli({"resume", (dir_ / "loose").string()}, &err), 0) << err;
-  ExpectSameRun(dir_ / "ref_loose", dir_ / "loose");
 }
 
 // Dynamic cantilever with mass damping (the damping work E_damp is a running integral the
@@ -599,6 +585,16 @@ TEST_F(SceneCheckpoint, InterruptWritesCheckpointAndResumeFinishesTheRun) {
 Checkpoint ResumeAndCompare(const SceneCheckpoint& t, const fs::path& dir, const std::string& scene,
                             const std::map<std::string, std::string>& set, const std::string& every,
                             const std::string& event_after = "");
+
+// Tolerances a kept matrix's first increment meets: the rate θ last measured decides whether a
+// step ends after one solve, so the checkpoint must carry it (KeptTangent::theta).
+TEST_F(SceneCheckpoint, ModifiedNewtonResumeCarriesTheContractionRate) {
+  const Checkpoint c = ResumeAndCompare(*this, dir_ / "loose", "pendulum",
+                                        {{"t_end", "0.35"}, {"elements", "2"}, {"reuse_tangent", "20"},
+                                         {"residual_tol", "1e-6"}, {"increment_tol", "3e-5"}},
+                                        "0.1");
+  EXPECT_GT(c.ga_theta, 0.0);
+}
 
 // Bridge scenes without a variable-length body: a free hub with a bent beam (free_spin; full
 // Newton, and modified Newton whose kept tangent the checkpoint carries) and a prescribed

@@ -40,55 +40,42 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   //     layer (1, 59, 183, 225, 297, 180, ... for 4 x 2 elements); a search from the far face
   //     gives the node layers themselves (42, 48, 48, ... and 45, 180, 180, ...).
   // Inside a level the order is the original one (deterministic).
+  std::vector<int> mark(N, -1);
+  // Breadth-first levels from `frontier` (marked on entry) over the unmarked vertices, each level
+  // sorted, appended to *levels; returns how many vertices they hold.
+  const auto sweep = [&](std::vector<int> frontier, std::vector<std::vector<int>>* levels) {
+    int count = 0;
+    while (!frontier.empty()) {
+      std::sort(frontier.begin(), frontier.end());
+      count += static_cast<int>(frontier.size());
+      std::vector<int> next;
+      for (int i : frontier)
+        for (int j : adj[i])
+          if (mark[j] < 0) {
+            mark[j] = 0;
+            next.push_back(j);
+          }
+      levels->push_back(std::move(frontier));
+      frontier.swap(next);
+    }
+    return count;
+  };
   std::vector<std::vector<int>> comp_levels;  // structure 1, level by level
   std::vector<int> comp_of_level;
-  std::vector<int> mark(N, -1);
-  {
-    int next_root = 0, comp = 0;
-    int seen = 0;
-    while (seen < N) {
-      while (mark[next_root] >= 0) ++next_root;
-      std::vector<int> frontier{next_root};
-      mark[next_root] = 0;
-      while (!frontier.empty()) {
-        std::sort(frontier.begin(), frontier.end());
-        seen += static_cast<int>(frontier.size());
-        std::vector<int> next;
-        for (int i : frontier)
-          for (int j : adj[i])
-            if (mark[j] < 0) {
-              mark[j] = 0;
-              next.push_back(j);
-            }
-        comp_levels.push_back(std::move(frontier));
-        comp_of_level.push_back(comp);
-        frontier.swap(next);
-      }
-      ++comp;
-    }
+  for (int next_root = 0, comp = 0, seen = 0; seen < N; ++comp) {
+    while (mark[next_root] >= 0) ++next_root;
+    mark[next_root] = 0;
+    seen += sweep({next_root}, &comp_levels);
+    comp_of_level.resize(comp_levels.size(), comp);
   }
   std::vector<std::vector<int>> far_levels;  // structure 2
-  {
-    std::fill(mark.begin(), mark.end(), -1);
-    for (size_t l = 0; l < comp_levels.size(); ++l) {
-      if (l + 1 < comp_levels.size() && comp_of_level[l + 1] == comp_of_level[l]) continue;  // not a component's last level
-      std::vector<std::vector<int>> mine;
-      std::vector<int> frontier = comp_levels[l];
-      for (int i : frontier) mark[i] = 0;
-      while (!frontier.empty()) {
-        std::sort(frontier.begin(), frontier.end());
-        std::vector<int> next;
-        for (int i : frontier)
-          for (int j : adj[i])
-            if (mark[j] < 0) {
-              mark[j] = 0;
-              next.push_back(j);
-            }
-        mine.push_back(std::move(frontier));
-        frontier.swap(next);
-      }
-      far_levels.insert(far_levels.end(), std::make_move_iterator(mine.rbegin()), std::make_move_iterator(mine.rend()));
-    }
+  std::fill(mark.begin(), mark.end(), -1);
+  for (size_t l = 0; l < comp_levels.size(); ++l) {
+    if (l + 1 < comp_levels.size() && comp_of_level[l + 1] == comp_of_level[l]) continue;  // not a component's last level
+    for (int i : comp_levels[l]) mark[i] = 0;
+    std::vector<std::vector<int>> mine;
+    sweep(comp_levels[l], &mine);
+    far_levels.insert(far_levels.end(), std::make_move_iterator(mine.rbegin()), std::make_move_iterator(mine.rend()));
   }
   // A level with a (numerically) zero diagonal entry — Lagrange multipliers, massless plate
   // coordinates — is merged into the level before it: then the constraint rows are pivoted
