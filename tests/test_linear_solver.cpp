@@ -19,6 +19,7 @@
 #include "ale/newton.hpp"
 #include "ale/static_solver.hpp"
 #include "../plugin/src/block_tridiagonal_lu.hpp"
+#include "../plugin/src/dense_block.hpp"
 
 namespace {
 
@@ -328,7 +329,8 @@ TEST(BlockLU, SymmetricPositiveDefiniteTakesTheBlockCholeskyTheSameForAnyThreadC
 
 TEST(BlockLU, ExactlySymmetricLevelsOfTheHelixTakeTheCholesky) {
   // The helix's KKT matrix is symmetric except at its end plate (the moment fixed in space):
-  // the levels of the top sweep are Cholesky levels, those from the plate on LU levels.
+  // the levels of the sweep from the clamp take the symmetric factorisation, those from the
+  // plate on the LU; the twisted elimination's middle sits a third of the chain from the plate.
   ale::Model m;
   Eigen::VectorXd mu;
   MakeHelix(&m, &mu);
@@ -348,21 +350,129 @@ TEST(BlockLU, ExactlySymmetricLevelsOfTheHelixTakeTheCholesky) {
   ale::detail::BlockTridiagonalLU lu;
   ASSERT_TRUE(lu.Analyze(A));
   ASSERT_TRUE(lu.Factorize(A, 1, false));
-  EXPECT_GT(lu.cholesky_levels(), 0);
-  EXPECT_LT(lu.cholesky_levels(), lu.num_levels());
+  // The sweep from the plate takes the LU on every level: it is given a third of the chain.
+  const int K = lu.num_levels();
+  EXPECT_LT(lu.cholesky_levels(), K);
+  EXPECT_GE(lu.cholesky_levels(), (2 * K) / 3 - 1);
+  EXPECT_TRUE(lu.middle_level() == (2 * (K - 1) + 1) / 3 || lu.middle_level() == K / 3) << lu.middle_level();
+  ale::detail::BlockTridiagonalLU two;
+  ASSERT_TRUE(two.Analyze(A));
+  ASSERT_TRUE(two.Factorize(A, 2, false));
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(A.rows(), -1.0, 1.0);
   const Eigen::VectorXd x = lu.Solve(b);
   EXPECT_LT((A * x - b).norm() / (A.norm() * x.norm() + b.norm()), 1e-14);
+  EXPECT_EQ((x - two.Solve(b)).lpNorm<Eigen::Infinity>(), 0.0);
 }
 
-TEST(BlockLU, SymmetricIndefiniteFallsBackToTheBlockLU) {
-  // Diagonal +8 / −8 alternating: symmetric, non-singular, not definite.
+TEST(BlockLU, SymmetricIndefiniteLevelsTakeTheSymmetricFactorisation) {
+  // Diagonal +8 / −8 alternating: symmetric, non-singular, not definite. The levels take
+  // C S Cᵀ (LDLᵀ without pivoting), not the LU: A⁻¹ b to round-off, the same in two threads.
   const SparseMatrix A = SymmetricBand(-8.0, 6);
   const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(A.rows(), 1.0, 3.0);
-  ale::LinearSolver s(LinearSolverKind::kBlockLU);
+  const Eigen::VectorXd b = A * x0;
+  ale::LinearSolver s(LinearSolverKind::kBlockLU), two(LinearSolverKind::kBlockLU);
+  two.set_threads(2);
   ASSERT_TRUE(s.Factorize(A, 1, true));
-  EXPECT_STREQ(s.last_backend(), "blocklu");
-  EXPECT_LT((s.Solve(A * x0) - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+  ASSERT_TRUE(two.Factorize(A, 1, true));
+  EXPECT_STREQ(s.last_backend(), "blocklu");  // not "blocklu-cholesky": the matrix is indefinite
+  const Eigen::VectorXd x = s.Solve(b);
+  EXPECT_LT((x - x0).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_EQ((x - two.Solve(b)).lpNorm<Eigen::Infinity>(), 0.0);
+  ale::detail::BlockTridiagonalLU lu;
+  ASSERT_TRUE(lu.Analyze(A));
+  ASSERT_TRUE(lu.Factorize(A, 1, true));
+  EXPECT_EQ(lu.cholesky_levels(), lu.num_levels());
+  EXPECT_GT(lu.indefinite_levels(), lu.num_levels() / 2);
+}
+
+TEST(BlockLU, ALevelTheSymmetricFactorisationCannotTakeGoesToTheLUAndTheNextOnesBack) {
+  // A chain of 60 pairs of unknowns (each pair coupled to itself and to the neighbouring pairs),
+  // symmetric positive definite except pair 30: diagonal 1e-10, coupling 1 between its two
+  // unknowns, 1e-8 to its neighbours. Without pivoting its factor would grow by 1e10: that level
+  // takes the partial-pivoting LU, and since its Schur update is still symmetric, the levels
+  // after it take the Cholesky again.
+  const int P = 60, N = 2 * P;
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  ale::Triplets t;
+  for (int p = 0; p < P; ++p) {
+    const bool bad = p == 30;
+    t.emplace_back(2 * p, 2 * p, bad ? 1e-10 : 10.0 + U(gen));
+    t.emplace_back(2 * p + 1, 2 * p + 1, bad ? 1e-10 : 10.0 + U(gen));
+    const double c = bad ? 1.0 : U(gen);
+    t.emplace_back(2 * p, 2 * p + 1, c);
+    t.emplace_back(2 * p + 1, 2 * p, c);
+    if (p + 1 < P)
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+          const double a = (bad || p + 1 == 30) ? 1e-8 : U(gen);
+          t.emplace_back(2 * p + i, 2 * p + 2 + j, a);
+          t.emplace_back(2 * p + 2 + j, 2 * p + i, a);
+        }
+  }
+  SparseMatrix A(N, N);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(N, -1.0, 2.0);
+  const Eigen::VectorXd b = A * x0;
+  for (const bool hint : {true, false}) {
+    ale::detail::BlockTridiagonalLU one, two;
+    ASSERT_TRUE(one.Analyze(A));
+    ASSERT_TRUE(two.Analyze(A));
+    ASSERT_TRUE(one.Factorize(A, 1, hint));
+    ASSERT_TRUE(two.Factorize(A, 2, hint));
+    EXPECT_LT(one.cholesky_levels(), one.num_levels());      // the bad pair's level: LU
+    EXPECT_GE(one.cholesky_levels(), one.num_levels() - 2);  // (and at most the middle with it)
+    const Eigen::VectorXd x1 = one.Solve(b);
+    // The bad level's condition (1e10 between its pivots) bounds the accuracy.
+    EXPECT_LT((A * x1 - b).norm() / b.norm(), 1e-13);
+    EXPECT_EQ((x1 - two.Solve(b)).lpNorm<Eigen::Infinity>(), 0.0);
+  }
+}
+
+TEST(DenseBlock, SignedCholeskyFactorsIndefiniteBlocksAndIsTheCholeskyOnDefiniteOnes) {
+  std::mt19937 gen(17);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (const int n : {3, 13, 48, 59}) {
+    Eigen::MatrixXd A(n, n);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i <= j; ++i) A(i, j) = A(j, i) = U(gen);
+    // Indefinite: A = C S Cᵀ to round-off, and the signs are its inertia (Sylvester's law).
+    Eigen::MatrixXd M = A;
+    for (int i = 0; i < n; ++i) M(i, i) += (i % 3 == 0 ? -4.0 : 4.0);
+    Eigen::MatrixXd F = M;
+    std::vector<double> sign(n);
+    int negative = -1;
+    ASSERT_TRUE(ale::detail::dense::SignedCholesky(n, F.data(), n, sign.data(), false, &negative)) << n;
+    const Eigen::MatrixXd C = F.triangularView<Eigen::Lower>();
+    const Eigen::VectorXd S = Eigen::Map<const Eigen::VectorXd>(sign.data(), n);
+    EXPECT_LT((C * S.asDiagonal() * C.transpose() - M).norm() / M.norm(), 1e-13) << n;  // n ε, modest growth
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues();
+    EXPECT_EQ(negative, (ev.array() < 0.0).count()) << n;
+    EXPECT_EQ(negative, (S.array() < 0.0).count()) << n;
+    // Definite: the Cholesky factor (Eigen's LLT to round-off), bit for bit the same as
+    // dense::Cholesky's.
+    Eigen::MatrixXd P = A * A.transpose() + Eigen::MatrixXd::Identity(n, n);
+    Eigen::MatrixXd F1 = P, F2 = P;
+    ASSERT_TRUE(ale::detail::dense::SignedCholesky(n, F1.data(), n, sign.data(), false, &negative));
+    EXPECT_EQ(negative, 0);
+    ASSERT_TRUE(ale::detail::dense::Cholesky(n, F2.data(), n));
+    const Eigen::MatrixXd C1 = F1.triangularView<Eigen::Lower>(), C2 = F2.triangularView<Eigen::Lower>();
+    EXPECT_EQ((C1 - C2).lpNorm<Eigen::Infinity>(), 0.0);
+    const Eigen::MatrixXd L = P.llt().matrixL();
+    EXPECT_LT((C1 - L).lpNorm<Eigen::Infinity>() / L.lpNorm<Eigen::Infinity>(), 1e-14) << n;
+    // With `definite` a negative pivot is refused.
+    Eigen::MatrixXd F3 = M;
+    EXPECT_FALSE(ale::detail::dense::SignedCholesky(n, F3.data(), n, sign.data(), true, &negative));
+  }
+  // A zero pivot, and a pivot so small that the factor would grow beyond kMaxGrowth: refused.
+  Eigen::Matrix2d Z;
+  Z << 0.0, 1.0, 1.0, 0.0;
+  std::vector<double> sign(2);
+  int negative = 0;
+  EXPECT_FALSE(ale::detail::dense::SignedCholesky(2, Z.data(), 2, sign.data(), false, &negative));
+  Z << 1e-8, 1.0, 1.0, 1.0;  // C(1, 0)² = 1e8 > 1e6 × max diagonal
+  EXPECT_FALSE(ale::detail::dense::SignedCholesky(2, Z.data(), 2, sign.data(), false, &negative));
 }
 
 TEST(BlockLU, LevelsAreTheNodeLayersOfABeam) {

@@ -126,6 +126,8 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
   piv_.resize(K);
   inv_.resize(K);
   chol_.assign(K, 0);
+  sign_.resize(K);
+  sym_update_.assign(K, 0);
   raw_symmetric_.assign(K, 0);
   for (int k = 0; k < K; ++k) {
     D_[k].setZero(size_[k], size_[k]);
@@ -134,6 +136,7 @@ bool BlockTridiagonalLU::Analyze(const SparseMatrix& A, int max_level) {
     X_[k].setZero(nb, size_[k]);
     H_[k].setZero(nb, size_[k]);
     piv_[k].assign(size_[k], 0);
+    sign_[k].assign(size_[k], 1.0);
     inv_[k].assign(size_[k], 0.0);
   }
   // Each non-zero's place in its block (D_k, U_k: rows of level k and columns of level k + 1,
@@ -213,17 +216,17 @@ bool ExactlySymmetric(const Eigen::MatrixXd& D) {
 
 // Level k of a sweep towards `next` (k ± 1), before its elimination: its coupling blocks are
 // read from A — X_[k] = B (L_{k+1} above the middle, U_{k−1} below it) and H_[k] = Cᵀ (C = U_k
-// above, L_k below) — and its method chosen: the Cholesky if allowed and either the caller said
-// the matrix is symmetric or its raw blocks are exactly (D_k = D_kᵀ, B = C ᵀ), and the level
-// before it in the sweep (prev_chol) was a Cholesky level too (so its Schur update is symmetric).
-void BlockTridiagonalLU::Prepare(int k, int next, bool allow_cholesky, bool prev_chol) {
+// above, L_k below) — and its method chosen: the Cholesky if either the caller said the matrix
+// is symmetric or its raw blocks are exactly (D_k = D_kᵀ, B = C ᵀ), and the Schur update the
+// level received from the one before it in the sweep is symmetric (prev_sym).
+void BlockTridiagonalLU::Prepare(int k, int next, bool prev_sym) {
   const int n = size_[k], m = size_[next];
   const bool top = next > k;
   const std::vector<BlockRun>& b_runs = top ? L_runs_[next] : U_runs_[next];
   const bool b_full = top ? L_full_[next] : U_full_[next];
   const std::vector<BlockRun>& c_runs = top ? U_runs_[k] : L_runs_[k];
   const bool c_full = top ? U_full_[k] : L_full_[k];
-  bool chol = allow_cholesky && prev_chol && (hint_symmetric_ || raw_symmetric_[k]);
+  bool chol = prev_sym && (hint_symmetric_ || raw_symmetric_[k]);
   if (chol && hint_symmetric_) {
     // the lower triangle's coupling block: L_{k+1} above the middle, L_kᵀ below it
     if (top) LoadBlock(b_runs, b_full, m, n, false, &X_[k]);
@@ -236,18 +239,25 @@ void BlockTridiagonalLU::Prepare(int k, int next, bool allow_cholesky, bool prev
   chol_[k] = chol;
 }
 
-// Level k's elimination towards `next`: S = D_[k] factorised in place — P S = L_s U_s, G = B U_s⁻¹
-// (X_[k]), Hᵀ = (L_s⁻¹ P C)ᵀ (H_[k]); or S = C_s C_sᵀ, Y = B C_s⁻ᵀ (X_[k]) — then, if `update`,
-// D_[next] (read from A and, if the sweep continues there, its method chosen first) −= G H or
-// Y Yᵀ (the lower triangle only when both levels are Cholesky levels of a sweep).
-bool BlockTridiagonalLU::Eliminate(int k, int next, bool update, bool allow_cholesky) {
+// Level k's elimination towards `next`: S = D_[k] factorised in place — S = C_s C_sᵀ,
+// Y = B C_s⁻ᵀ (X_[k]); or P S = L_s U_s, G = B U_s⁻¹ (X_[k]), Hᵀ = (L_s⁻¹ P C)ᵀ (H_[k]) — then,
+// if `update`, D_[next] (read from A and, if the sweep continues there, its method chosen first)
+// −= Y Yᵀ or G H (the lower triangle only when the update is symmetric and the sweep goes on).
+// A Cholesky level whose block is not positive definite (an iterate of a statics with negative
+// geometric stiffness, a KKT level with its multipliers) is factorised by the LU instead, from a
+// copy of the block; its Schur update B S⁻¹ Bᵀ is still symmetric (S is), so only its lower
+// triangle is formed and the next level can take the Cholesky again: the negative eigenvalues
+// of a symmetric matrix sit in a few levels' Schur complements, the others stay definite.
+bool BlockTridiagonalLU::Eliminate(int k, int next, bool update) {
   const int n = size_[k], m = size_[next];
   Eigen::MatrixXd& S = D_[k];
+  sym_update_[k] = chol_[k] != 0;
+  if (chol_[k] ? !FactorizeSymmetric(k, next > k ? 0 : 1) : !dense::LU(n, S.data(), n, piv_[k].data())) return false;
   if (chol_[k]) {
-    if (!dense::Cholesky(n, S.data(), n)) return false;
     dense::TrsmRight(m, n, S.data(), n, true, false, X_[k].data(), m);
+    if (chol_[k] == kSigned) H_[k] = X_[k] * Eigen::Map<const Eigen::VectorXd>(sign_[k].data(), n).asDiagonal();
   } else {
-    if (!dense::LU(n, S.data(), n, piv_[k].data())) return false;
+    if (sym_update_[k]) H_[k] = X_[k];  // C = Bᵀ: the coupling of a symmetric level
     dense::TrsmRight(m, n, S.data(), n, false, false, X_[k].data(), m);
     dense::PermuteColumns(m, n, piv_[k].data(), H_[k].data(), m);
     dense::TrsmRight(m, n, S.data(), n, true, true, H_[k].data(), m);
@@ -256,14 +266,40 @@ bool BlockTridiagonalLU::Eliminate(int k, int next, bool update, bool allow_chol
   if (!update) return true;
   LoadDiagonal(next);
   const bool sweep_goes_on = next != mid_;
-  if (sweep_goes_on) Prepare(next, next > k ? next + 1 : next - 1, allow_cholesky, chol_[k]);
-  if (chol_[k] && sweep_goes_on && chol_[next])
+  if (sweep_goes_on) Prepare(next, next > k ? next + 1 : next - 1, sym_update_[k]);
+  const bool lower_only = sym_update_[k] && sweep_goes_on && chol_[next];
+  if (chol_[k] == kCholesky && lower_only)
     D_[next].selfadjointView<Eigen::Lower>().rankUpdate(X_[k], -1.0);
-  else if (chol_[k])
+  else if (chol_[k] == kCholesky)
     D_[next].noalias() -= X_[k] * X_[k].transpose();
+  else if (lower_only)
+    D_[next].triangularView<Eigen::Lower>() -= X_[k] * H_[k].transpose();
   else
     D_[next].noalias() -= X_[k] * H_[k].transpose();
   return true;
+}
+
+// The Cholesky of level k (chol_[k] set) or, if its block is not positive definite, the LU of
+// it (chol_[k] cleared; the factors in D_[k], piv_[k]). Returns false only if the LU fails too.
+// `scratch`: the copy of the block kept for that case (one per sweep: the sweeps run concurrently).
+// The block's strict upper triangle may be stale (symmetric Schur updates touch the lower one):
+// the LU gets the mirrored lower triangle.
+bool BlockTridiagonalLU::FactorizeSymmetric(int k, int scratch) {
+  const int n = size_[k];
+  Eigen::MatrixXd& S = D_[k];
+  Eigen::MatrixXd& copy = copy_[scratch];
+  copy = S;
+  int negative = 0;
+  if (dense::SignedCholesky(n, S.data(), n, sign_[k].data(), false, &negative)) {
+    chol_[k] = negative ? kSigned : kCholesky;
+    return true;
+  }
+  chol_[k] = kLU;
+  S = copy.selfadjointView<Eigen::Lower>();
+  if (std::getenv("ALE_DEBUG_BLOCKLU"))
+    std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): not positive definite, LU instead\n", k,
+                 num_levels(), n, mid_);
+  return dense::LU(n, S.data(), n, piv_[k].data());
 }
 
 void BlockTridiagonalLU::LoadDiagonal(int k) {
@@ -271,26 +307,20 @@ void BlockTridiagonalLU::LoadDiagonal(int k) {
   raw_symmetric_[k] = !hint_symmetric_ && ExactlySymmetric(D_[k]);
 }
 
-bool BlockTridiagonalLU::Sweep(bool from_top, bool allow_cholesky, int* bad) {
+bool BlockTridiagonalLU::Sweep(bool from_top, int* bad) {
   const int K = num_levels();
   if (from_top) {
-    if (mid_ > 0) {
-      LoadDiagonal(0);
-      Prepare(0, 1, allow_cholesky, true);
-    }
-    for (int k = 0; k < mid_; ++k) {  // level mid_ is read and updated by this sweep ...
-      if (!Eliminate(k, k + 1, true, allow_cholesky)) {
+    if (mid_ > 0) Prepare(0, 1, true);  // (D_0 read by Factorize)
+    for (int k = 0; k < mid_; ++k) {    // level mid_ is read and updated by this sweep ...
+      if (!Eliminate(k, k + 1, true)) {
         *bad = k;
         return false;
       }
     }
   } else {
-    if (mid_ < K - 1) {
-      LoadDiagonal(K - 1);
-      Prepare(K - 1, K - 2, allow_cholesky, true);
-    }
-    for (int k = K - 1; k > mid_; --k) {  // ... and this one stops before it
-      if (!Eliminate(k, k - 1, k - 1 > mid_, allow_cholesky)) {
+    if (mid_ < K - 1) Prepare(K - 1, K - 2, true);  // (D_{K−1} read by Factorize)
+    for (int k = K - 1; k > mid_; --k) {             // ... and this one stops before it
+      if (!Eliminate(k, k - 1, k - 1 > mid_)) {
         *bad = k;
         return false;
       }
@@ -302,59 +332,64 @@ bool BlockTridiagonalLU::Sweep(bool from_top, bool allow_cholesky, int* bad) {
 bool BlockTridiagonalLU::Factorize(const SparseMatrix& A, int threads, bool symmetric) {
   if (nnz_ != A.nonZeros()) return false;
   const int K = num_levels();
-  const bool two = threads > 1 && mid_ > 0 && mid_ < K - 1;
   values_ = A.valuePtr();
   hint_symmetric_ = symmetric;
-  // Cholesky levels where allowed (see Prepare); a Cholesky block that is not positive definite
-  // sends the whole matrix to the LU (which reads the blocks from A again).
-  for (const bool allow_cholesky : {true, false}) {
-    bool ok_top = true, ok_bottom = true;
-    int bad_top = -1, bad_bottom = -1;
-    if (two) {
-#pragma omp parallel sections num_threads(2)
-      {
-#pragma omp section
-        ok_top = Sweep(true, allow_cholesky, &bad_top);
-#pragma omp section
-        ok_bottom = Sweep(false, allow_cholesky, &bad_bottom);
-      }
-    } else {
-      ok_top = Sweep(true, allow_cholesky, &bad_top);
-      ok_bottom = ok_top && Sweep(false, allow_cholesky, &bad_bottom);
-    }
-    int bad = !ok_top ? bad_top : !ok_bottom ? bad_bottom : -1;
-    bool tried_cholesky = false;
-    if (bad < 0) {
-      // The middle: its updates from both sides are whole (not only the lower triangle).
-      Eigen::MatrixXd& M = D_[mid_];
-      const int n = size_[mid_];
-      if (mid_ == 0) LoadDiagonal(0);  // (no top sweep read it)
-      if (mid_ + 1 < K) {
-        const int j = mid_ + 1;
-        if (chol_[j]) M.noalias() -= X_[j] * X_[j].transpose();
-        else M.noalias() -= X_[j] * H_[j].transpose();
-      }
-      chol_[mid_] = allow_cholesky && (hint_symmetric_ || raw_symmetric_[mid_]) && (mid_ == 0 || chol_[mid_ - 1]) &&
-                    (mid_ + 1 == K || chol_[mid_ + 1]);
-      tried_cholesky = chol_[mid_];
-      if (chol_[mid_] ? !dense::Cholesky(n, M.data(), n) : !dense::LU(n, M.data(), n, piv_[mid_].data())) bad = mid_;
-      else dense::InvertDiagonal(n, M.data(), n, inv_[mid_].data());
-    } else {
-      tried_cholesky = chol_[bad];
-    }
-    if (bad < 0) return true;
-    if (std::getenv("ALE_DEBUG_BLOCKLU"))
-      std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): %s\n", bad, K, size_[bad], mid_,
-                   tried_cholesky ? "not positive definite, LU instead" : "singular block");
-    if (!allow_cholesky || !tried_cholesky) break;
+  LoadDiagonal(0);
+  if (K > 1) LoadDiagonal(K - 1);
+  if (K >= kMinTwistedLevels) {
+    // A sweep that starts at a block that is not symmetric (the helix's end plate, with the
+    // stiffness of a moment fixed in space) takes the LU on all its levels, twice the work of a
+    // Cholesky level: it gets a third of the chain, so that two threads finish together. The
+    // choice depends on the values only, never on the thread count.
+    const bool s0 = hint_symmetric_ || raw_symmetric_[0], s1 = hint_symmetric_ || raw_symmetric_[K - 1];
+    mid_ = s0 == s1 ? K / 2 : s0 ? (2 * (K - 1) + 1) / 3 : (K - 1 + 1) / 3;
   }
+  const bool two = threads > 1 && mid_ > 0 && mid_ < K - 1;
+  bool ok_top = true, ok_bottom = true;
+  int bad_top = -1, bad_bottom = -1;
+  if (two) {
+#pragma omp parallel sections num_threads(2)
+    {
+#pragma omp section
+      ok_top = Sweep(true, &bad_top);
+#pragma omp section
+      ok_bottom = Sweep(false, &bad_bottom);
+    }
+  } else {
+    ok_top = Sweep(true, &bad_top);
+    ok_bottom = ok_top && Sweep(false, &bad_bottom);
+  }
+  int bad = !ok_top ? bad_top : !ok_bottom ? bad_bottom : -1;
+  if (bad < 0) {
+    // The middle: its updates from both sides are whole (not only the lower triangle).
+    Eigen::MatrixXd& M = D_[mid_];
+    const int n = size_[mid_];
+    if (mid_ + 1 < K) {
+      const int j = mid_ + 1;
+      if (chol_[j] == kCholesky) M.noalias() -= X_[j] * X_[j].transpose();
+      else M.noalias() -= X_[j] * H_[j].transpose();
+    }
+    chol_[mid_] = (hint_symmetric_ || raw_symmetric_[mid_]) && (mid_ == 0 || sym_update_[mid_ - 1]) &&
+                  (mid_ + 1 == K || sym_update_[mid_ + 1]);
+    if (chol_[mid_] ? !FactorizeSymmetric(mid_, 0) : !dense::LU(n, M.data(), n, piv_[mid_].data())) bad = mid_;
+    else dense::InvertDiagonal(n, M.data(), n, inv_[mid_].data());
+  }
+  if (bad < 0) return true;
+  if (std::getenv("ALE_DEBUG_BLOCKLU"))
+    std::fprintf(stderr, "blocklu: level %d of %d (size %d, middle %d): singular block\n", bad, K, size_[bad], mid_);
   return false;
 }
 
 int BlockTridiagonalLU::cholesky_levels() const {
-  int c = 0;
-  for (char x : chol_) c += x ? 1 : 0;
-  return c;
+  return static_cast<int>(std::count_if(chol_.begin(), chol_.end(), [](char x) { return x != kLU; }));
+}
+
+int BlockTridiagonalLU::indefinite_levels() const {
+  return static_cast<int>(std::count(chol_.begin(), chol_.end(), static_cast<char>(kSigned)));
+}
+
+bool BlockTridiagonalLU::cholesky() const {
+  return std::all_of(chol_.begin(), chol_.end(), [](char x) { return x == kCholesky; });
 }
 
 Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
@@ -370,13 +405,14 @@ Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
     const int n = size_[k];
     if (chol_[k]) dense::CholeskyForward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
     else dense::LUForward(n, D_[k].data(), n, piv_[k].data(), seg(k).data());
+    if (chol_[k] == kSigned) seg(k).array() *= Eigen::Map<const Eigen::ArrayXd>(sign_[k].data(), n);
   };
   const auto backward = [&](int k) {
     const int n = size_[k];
     if (chol_[k]) dense::CholeskyBackward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
     else dense::LUBackward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
   };
-  const auto Bk = [&](int k) -> const Eigen::MatrixXd& { return chol_[k] ? X_[k] : H_[k]; };  // back substitution
+  const auto Bk = [&](int k) -> const Eigen::MatrixXd& { return chol_[k] == kCholesky ? X_[k] : H_[k]; };  // back substitution
   for (int k = 0; k < mid_; ++k) {
     if (k > 0) seg(k).noalias() -= X_[k - 1] * seg(k - 1);
     forward(k);

@@ -13,17 +13,21 @@
 // same band), kept as G_k = L_{k+1} U_s⁻¹ and H_k = L_s⁻¹ P U_k, S_{k+1} = D_{k+1} − G_k H_k.
 // For a matrix the caller calls symmetric (Factorize's `symmetric`), a block Cholesky of the
 // lower triangle instead, half the work: S_k = C_k C_kᵀ, Y_k = L_{k+1} C_k⁻ᵀ,
-// S_{k+1} = D_{k+1} − Y_k Y_kᵀ; the LU if a block is not positive definite. The dense kernels are
-// those of dense_block.hpp; the blocks are read from A level by level as the elimination
-// reaches them.
+// S_{k+1} = D_{k+1} − Y_k Y_kᵀ. A symmetric level whose S_k is not positive definite (an
+// iterate with negative geometric stiffness, a KKT level) takes the LU instead, and its Schur
+// update — still symmetric — only the lower triangle, so the next level takes the Cholesky
+// again. The dense kernels are those of dense_block.hpp; the blocks are read from A level by
+// level as the elimination reaches them.
 //
 // Twisted order ("burn at both ends"): the chain is eliminated from both ends towards a middle
 // level m, so that two threads can take one half each —
 //   top:    S_0 = D_0,          S_{k+1} = D_{k+1} − L_{k+1} S_k⁻¹ U_k      (k < m),
 //   bottom: T_{K−1} = D_{K−1},  T_{k−1} = D_{k−1} − U_{k−1} T_k⁻¹ L_k      (k > m),
 //   middle: M = D_m − L_m S_{m−1}⁻¹ U_{m−1} − U_m T_{m+1}⁻¹ L_{m+1}.
-// The order is the same for every thread count (the results are too); with fewer than
-// kMinTwistedLevels levels m = K − 1 (the plain forward chain). There is no pivoting between
+// m = K/2, or, when exactly one end block is not symmetric (its sweep then takes the LU on every
+// level), a third of the chain from that end. The order depends on the values only and is the
+// same for every thread count (the results are too); with fewer than kMinTwistedLevels levels
+// m = K − 1 (the plain forward chain). There is no pivoting between
 // levels: a numerically singular block (relative pivot below 1e-13) makes Factorize return
 // false, and the caller falls back to a sparse LU.
 // ALE_DEBUG_BLOCKLU=1 prints the level sizes and any rejected pivot on stderr.
@@ -44,15 +48,19 @@ class BlockTridiagonalLU {
   bool Analyze(const SparseMatrix& A, int max_level = 512);
   /// Numeric factorisation of A (same pattern as analysed). False if a block is singular.
   /// threads ≥ 2 runs the two halves of the twisted elimination concurrently (OpenMP).
-  /// `symmetric`: A is symmetric (only its lower triangle is read then) and probably positive
-  /// definite: a block Cholesky is tried first, the LU taken if a block is not definite.
-  /// Without it, levels whose blocks are exactly symmetric (and the levels before them in their
-  /// sweep) are Cholesky levels too: the helix's KKT matrix is symmetric but at its end plate.
+  /// `symmetric`: A is symmetric (only its lower triangle is read then): a block Cholesky is
+  /// tried on every level, the LU taken on a level whose block is not definite. Without it,
+  /// levels whose blocks are exactly symmetric (and whose sweep has had only symmetric levels
+  /// before them) are tried with the Cholesky too: the helix's KKT matrix is symmetric but at
+  /// its end plate.
   bool Factorize(const SparseMatrix& A, int threads = 1, bool symmetric = false);
-  /// Levels of the last factorisation made by the block Cholesky (the others by the LU).
+  /// Levels of the last factorisation made by the symmetric kernel, C Cᵀ or C S Cᵀ (the others
+  /// by the LU).
   int cholesky_levels() const;
-  /// Every level of the last factorisation was a Cholesky level.
-  bool cholesky() const { return cholesky_levels() == num_levels(); }
+  /// Of those, the levels with negative pivots (C S Cᵀ, S ≠ I: an indefinite Schur complement).
+  int indefinite_levels() const;
+  /// Every level of the last factorisation was a Cholesky level (the matrix is definite).
+  bool cholesky() const;
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
   int num_levels() const { return static_cast<int>(size_.size()); }
   int max_level() const;
@@ -64,18 +72,22 @@ class BlockTridiagonalLU {
   std::vector<int> perm_;    // level order → original index
   std::vector<int> start_;   // first position of each level in level order (num_levels + 1)
   std::vector<int> size_;
-  /// Eliminates the levels of one end; false (and *bad = the level) on a singular or, for a
-  /// Cholesky level, indefinite block.
-  bool Sweep(bool from_top, bool allow_cholesky, int* bad);
-  void Prepare(int k, int next, bool allow_cholesky, bool prev_chol);
-  bool Eliminate(int k, int next, bool update, bool allow_cholesky);
+  /// Eliminates the levels of one end; false (and *bad = the level) on a singular block.
+  bool Sweep(bool from_top, int* bad);
+  void Prepare(int k, int next, bool prev_sym);
+  bool Eliminate(int k, int next, bool update);
+  bool FactorizeSymmetric(int k, int scratch);
   /// D_k (its factors after factorising); the coupling of level k towards the middle (size of
   /// the neighbour × size_k): X_k = G_k = B U_k⁻¹ and H_[k] = H_kᵀ = (L_k⁻¹ P_k C)ᵀ (LU),
-  /// X_k = Y_k = B C_k⁻ᵀ (Cholesky), with B, C as in EliminateLU / EliminateCholesky.
+  /// X_k = Y_k = B C_k⁻ᵀ (Cholesky; C S Cᵀ: also H_[k] = Y_k S), with B, C as in Eliminate.
   std::vector<Eigen::MatrixXd> D_, X_, H_;
   std::vector<std::vector<int>> piv_;     // row interchanges of each level's LU
   std::vector<std::vector<double>> inv_;  // 1 / the diagonal of each level's U (LU) or C (Cholesky)
-  std::vector<char> chol_;                // the level was factorised by the Cholesky
+  enum : char { kLU = 0, kCholesky = 1, kSigned = 2 };
+  std::vector<char> chol_;                // how the level was factorised (kLU, kCholesky, kSigned)
+  std::vector<std::vector<double>> sign_; // S of a kSigned level's C S Cᵀ
+  std::vector<char> sym_update_;          // the level was symmetric: its Schur update is too
+  Eigen::MatrixXd copy_[2];               // a block before its Cholesky, per sweep (FactorizeSymmetric)
   std::vector<char> raw_symmetric_;       // D_k as read from A is exactly symmetric
   bool hint_symmetric_ = false;           // Factorize's `symmetric`
   int mid_ = 0;

@@ -105,30 +105,57 @@ inline void TrsmRight(int m, int n, const double* T, long ldt, bool lower_t, boo
   }
 }
 
-// In-place Cholesky A = C Cᵀ of the lower triangle of A (n × n); the strict upper triangle is
-// overwritten with scratch. False unless every pivot exceeds 1e-13 of the largest diagonal entry.
-inline bool Cholesky(int n, double* A, long lda) {
+// In-place symmetric factorisation A = C S Cᵀ of the lower triangle of A (n × n): C lower
+// triangular with a positive diagonal, S = diag(sign) with entries ±1 (LDLᵀ without pivoting,
+// D = S diag(C)², for a symmetric block that may be indefinite; a Cholesky when every sign is
+// +1, with the same arithmetic). The strict upper triangle receives S Cᵀ (A(j, i) = sign_j C(i, j)),
+// which the updates read. Without pivoting the factors can grow on an indefinite block: false
+// on a pivot |d_j| below 1e-13 of the largest diagonal entry, on a column of C with
+// C(i, j)² > kMaxGrowth × that entry (on a definite block C(i, j)² ≤ A(i, i): never), or, with
+// `definite`, on a pivot that is not positive. *negative: the number of −1 signs.
+constexpr double kMaxGrowth = 1e6;  // |C| |C|ᵀ ≤ n 1e6 max|A_ii|: a backward error ≲ 1e-8 |A|
+inline bool SignedCholesky(int n, double* A, long lda, double* sign, bool definite, int* negative) {
   double scale = 0.0;
   for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(A[i + i * lda]));
+  *negative = 0;
   for (int j0 = 0; j0 < n; j0 += kNR) {
     const int jb = std::min(kNR, n - j0);
-    for (int i = j0; i < n; i += kMR) TileUpdate(std::min(kMR, n - i), jb, j0, A + i, lda, A + j0, lda, 1, A + i + j0 * lda, lda);
+    for (int i = j0; i < n; i += kMR)
+      TileUpdate(std::min(kMR, n - i), jb, j0, A + i, lda, A + j0 * lda, 1, lda, A + i + j0 * lda, lda);
     for (int jj = 0; jj < jb; ++jj) {
       const int j = j0 + jj;
       double* cj = A + j * lda;
-      if (!(cj[j] > 1e-13 * scale)) return false;
-      const double d = std::sqrt(cj[j]), r = 1.0 / d;
+      const double p = cj[j];
+      if (!(std::abs(p) > 1e-13 * scale) || (definite && !(p > 0.0))) return false;
+      const double s = p > 0.0 ? 1.0 : -1.0;
+      if (s < 0.0) ++*negative;
+      const double d = std::sqrt(std::abs(p)), r = s / d;  // C(i, j) = A(i, j) / (s_j C(j, j))
       cj[j] = d;
-      for (int i = j + 1; i < n; ++i) cj[i] *= r;
+      sign[j] = s;
+      double grow = 0.0;
+      for (int i = j + 1; i < n; ++i) {
+        cj[i] *= r;
+        grow = std::max(grow, cj[i] * cj[i]);
+        A[j + i * lda] = s * cj[i];
+      }
+      if (!(grow <= kMaxGrowth * scale)) return false;
       for (int kk = jj + 1; kk < jb; ++kk) {
         const int col = j0 + kk;
         double* ck = A + col * lda;
-        const double b = cj[col];
+        const double b = s * cj[col];
         for (int i = col; i < n; ++i) ck[i] -= cj[i] * b;
       }
     }
   }
   return true;
+}
+
+// In-place Cholesky A = C Cᵀ of the lower triangle of A (n × n); the strict upper triangle is
+// overwritten with Cᵀ. False unless every pivot exceeds 1e-13 of the largest diagonal entry.
+inline bool Cholesky(int n, double* A, long lda) {
+  double sign[kMaxSize];
+  int negative = 0;
+  return SignedCholesky(n, A, lda, sign, true, &negative);
 }
 
 // In-place LU with partial pivoting, P A = L U (L unit lower, U upper, LAPACK row interchanges:
