@@ -166,21 +166,32 @@ TEST_F(SceneBridge, CraneGuideCarriesTheWeightAndMergesCleanly) {
   const double rhoA = 7850 * 0.05 * 0.005, m_p = 20, g = 9.81;
   const auto t = r.history.column("t"), len = r.history.column("length"), fy = r.history.column("guide_force_y");
   const auto mass = r.history.column("mass");
-  // The merge at 3.5 s starts an axial vibration of the strip (measured 1.2 % of the weight in
-  // the next 0.1 s, below 0.5 % after 0.2 s): rows in [3.5, 3.8] get a 3 % bound, the others 1 %
-  // (measured 0.3 %).
-  double worst = 0, worst_merge = 0;
+  // The merge at 3.5 s starts an axial vibration of the strip (its first axial mode, ≈ 500 Hz,
+  // is not resolved by h = 5 ms). The rows in [3.5, 3.8] sample it at a phase that depends on
+  // the sub-steps the step control takes after the merge, which round-off-level differences
+  // change (measured peaks 2.0 % and 3.4 % of the weight in two builds whose forces differ by
+  // 1e-10 before the merge): each of its rows gets a 5 % bound, every other row 1 % (measured
+  // 0.3 % before the merge, 0.45–0.66 % after 3.8 s), and the mean from the merge to the end,
+  // over several periods of the sampled vibration, 1 % as well: the strip still carries the
+  // weight (measured 0.10 % and 0.22 %).
+  double worst = 0, worst_merge = 0, mean_merge = 0;
+  int rows_merge = 0;
   for (size_t i = 0; i < t.size(); ++i) {
     EXPECT_NEAR(mass[i], rhoA * len[i], 1e-9) << "t = " << t[i];
     if (t[i] < 1.5) continue;
     const double W = (m_p + rhoA * len[i]) * g;
-    double& w = (t[i] >= 3.5 && t[i] <= 3.8) ? worst_merge : worst;
+    const bool window = t[i] >= 3.5 && t[i] <= 3.8;
+    double& w = window ? worst_merge : worst;
     w = std::max(w, std::abs(fy[i] - W) / W);
+    if (t[i] >= 3.5) mean_merge += (fy[i] - W) / W, ++rows_merge;
   }
-  std::printf("crane: guide force vs hanging weight, max relative difference %.2e (%.2e after the merge)\n", worst,
-              worst_merge);
+  ASSERT_GE(rows_merge, 8);
+  mean_merge /= rows_merge;
+  std::printf("crane: guide force vs hanging weight, max relative difference %.2e (%.2e after the merge, mean from it %.2e)\n",
+              worst, worst_merge, mean_merge);
   EXPECT_LT(worst, 0.01);
-  EXPECT_LT(worst_merge, 0.03);
+  EXPECT_LT(worst_merge, 0.05);
+  EXPECT_LT(std::abs(mean_merge), 0.01);
   int removes = 0;
   for (const auto& e : r.summary["events"])
     if (e["kind"] == "remove") ++removes;

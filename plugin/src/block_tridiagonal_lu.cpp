@@ -398,9 +398,10 @@ Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
   for (int p = 0; p < N; ++p) g[p] = b[perm_[p]];
   const auto seg = [&](int k) { return g.segment(start_[k], size_[k]); };
   // Forward from both ends towards the middle: g_k −= X_j g_j from the level j before it in its
-  // sweep, then g_k ← C_k⁻¹ g_k (Cholesky) or L_k⁻¹ P_k g_k (LU); the middle level solved whole;
-  // back outwards: g_k ← C_k⁻ᵀ (g_k − Y_kᵀ g_j) or U_k⁻¹ (g_k − H_k g_j) with j its neighbour
-  // towards the middle (X_k = Y_k or G_k, H_[k] = H_kᵀ).
+  // sweep, then g_k ← C_k⁻¹ g_k (Cholesky), S_k C_k⁻¹ g_k (C S Cᵀ) or L_k⁻¹ P_k g_k (LU); the
+  // middle level solved whole; back outwards: g_k ← C_k⁻ᵀ (g_k − Y_kᵀ g_j), C_k⁻ᵀ (g_k − S_k Y_kᵀ g_j)
+  // or U_k⁻¹ (g_k − H_k g_j) with j its neighbour towards the middle (X_k = Y_k or G_k,
+  // H_[k] = Y_k S_k or H_kᵀ).
   const auto forward = [&](int k) {
     const int n = size_[k];
     if (chol_[k]) dense::CholeskyForward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
@@ -409,7 +410,8 @@ Eigen::VectorXd BlockTridiagonalLU::Solve(const Eigen::VectorXd& b) const {
   };
   const auto backward = [&](int k) {
     const int n = size_[k];
-    if (chol_[k]) dense::CholeskyBackward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
+    const double* sign = chol_[k] == kSigned ? sign_[k].data() : nullptr;
+    if (chol_[k]) dense::CholeskyBackward(n, D_[k].data(), n, inv_[k].data(), sign, seg(k).data());
     else dense::LUBackward(n, D_[k].data(), n, inv_[k].data(), seg(k).data());
   };
   const auto Bk = [&](int k) -> const Eigen::MatrixXd& { return chol_[k] == kCholesky ? X_[k] : H_[k]; };  // back substitution

@@ -226,7 +226,7 @@ inline void LUBackward(int n, const double* A, long lda, const double* inv, doub
   }
 }
 
-// x ← C⁻¹ x, x ← C⁻ᵀ x with the factor of Cholesky() (inv: InvertDiagonal of it).
+// x ← C⁻¹ x with the factor of SignedCholesky() (inv: InvertDiagonal of it).
 inline void CholeskyForward(int n, const double* C, long ldc, const double* inv, double* x) {
   for (int k = 0; k < n; ++k) {
     x[k] *= inv[k];
@@ -235,12 +235,20 @@ inline void CholeskyForward(int n, const double* C, long ldc, const double* inv,
     for (int i = k + 1; i < n; ++i) x[i] -= c[i] * xk;
   }
 }
-inline void CholeskyBackward(int n, const double* C, long ldc, const double* inv, double* x) {
+// x ← C⁻ᵀ x with the factor of SignedCholesky() (inv: InvertDiagonal of it; sign: its S, or
+// null for S = I). Column k of its strict upper triangle holds row k of S Cᵀ... i.e. A(i, k) =
+// s_i C(k, i): the substitution runs down contiguous columns (vector axpys) instead of dot
+// products along the rows of C, whose single accumulator is a chain of dependent adds:
+//   x_k = (Σ…) / C(k, k);  w_i −= C(k, i) x_k  ⇔  s_i w_i −= A(i, k) x_k   (i < k).
+inline void CholeskyBackward(int n, const double* A, long lda, const double* inv, const double* sign, double* x) {
+  if (sign)
+    for (int i = 0; i < n; ++i) x[i] *= sign[i];
   for (int k = n - 1; k >= 0; --k) {
-    const double* c = C + k * ldc;
-    double s = x[k];
-    for (int i = k + 1; i < n; ++i) s -= c[i] * x[i];
-    x[k] = s * inv[k];
+    double xk = x[k] * inv[k];
+    if (sign) xk *= sign[k];
+    x[k] = xk;
+    const double* u = A + k * lda;
+    for (int i = 0; i < k; ++i) x[i] -= u[i] * xk;
   }
 }
 

@@ -11,6 +11,7 @@
 #include "ale/errors.hpp"
 #include "ale/shape_functions.hpp"
 #include "model_body.hpp"
+#include "simd.hpp"
 
 namespace ale {
 
@@ -22,6 +23,31 @@ void BodyOptions::Validate() const {
 }
 
 namespace {
+// x M_c for x of 3 × 32 and the symmetric 32 × 32 compact mass matrix: row i of the result is
+// Σ_A x(i, A) M_c(:, A)ᵀ, over contiguous columns of M_c, in two halves of 16 columns (3 × 16
+// accumulators in registers). Eigen's general product packs both operands on every call (it was
+// 6 % of a pendulum step).
+Mat3x32 TimesCompactMass(const Mat3x32& x, const Mat32& Mc) {
+  using V = simd::Vec<16>;
+  alignas(64) double t[3][32];
+  for (int h = 0; h < 32; h += 16) {
+    V a0 = simd::Splat<16>(0.0), a1 = a0, a2 = a0;
+    for (int A = 0; A < 32; ++A) {
+      const V m = simd::LoadU<16>(Mc.data() + 32 * A + h);
+      a0 += simd::Splat<16>(x(0, A)) * m;
+      a1 += simd::Splat<16>(x(1, A)) * m;
+      a2 += simd::Splat<16>(x(2, A)) * m;
+    }
+    simd::Store<16>(t[0] + h, a0);
+    simd::Store<16>(t[1] + h, a1);
+    simd::Store<16>(t[2] + h, a2);
+  }
+  Mat3x32 r;
+  for (int B = 0; B < 32; ++B)
+    for (int i = 0; i < 3; ++i) r(i, B) = t[i][B];
+  return r;
+}
+
 void ThrowIfBadBody(const char* where, int body, int num_bodies) {
   if (body < 0 || body >= num_bodies)
     throw InvalidArgument(std::string(where) + ": body = " + std::to_string(body) + " is out of range (the model has " +
@@ -485,7 +511,7 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
       if (std::all_of(mv.data(), mv.data() + 96, [](double x) { return x == 0.0 && !std::signbit(x); }))
         inertia.setZero();
       else
-        inertia = mv * Mc;  // M_c symmetric
+        inertia = TimesCompactMass(mv, Mc);
       Mat3x32 grav = (load_factor_ * gravity_) * tab->mass_moment().transpose();
       const Eigen::Map<const Vec96> fin(inertia.data()), fg(grav.data());
       const Vec96 re = fin + f - fg;
@@ -717,7 +743,7 @@ Energies Model::CalcEnergies() const {
       const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_);
       if (const FixedLengthTables* tab = b.element_table[e]) {
         const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v);
-        en.kinetic += 0.5 * (ve * tab->compact_mass()).cwiseProduct(ve).sum();
+        en.kinetic += 0.5 * TimesCompactMass(ve, tab->compact_mass()).cwiseProduct(ve).sum();
         en.strain += b.element.CalcStrainEnergy(*tab, ee);
         en.gravity -= gravity_.dot(ee * tab->mass_moment());
       } else {
@@ -744,7 +770,7 @@ double Model::CalcDampingPower() const {
       const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_);
       if (const FixedLengthTables* tab = b.element_table[e]) {
         const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v);
-        if (alpha != 0.0) P += alpha * (ve * tab->compact_mass()).cwiseProduct(ve).sum();
+        if (alpha != 0.0) P += alpha * TimesCompactMass(ve, tab->compact_mass()).cwiseProduct(ve).sum();
         if (beta != 0.0) {
           Vec96 fd, f0;
           b.element.CalcElasticForce(*tab, ee, &ve, &fd);
