@@ -25,7 +25,8 @@
 //             diagonal, 157 k with 4 lanes, 163 k with 8, then mirrored);
 //             û = ê + βė̂ (damped K), û = ê (undamped K, and R = β T̂(e,e));
 //   K̂ += 2Ĝ⊗I, then K = (Hd⊗I12) K̂ (Hd⊗I12)ᵀ by Walsh–Hadamard butterflies (55 k adds + 9 k scalings).
-// Stages 1 and 2 go through Ŷ in column slabs sized for the L2 cache (see kSlabGroups).
+// Stages 1 and 2 go through Ŷ in column slabs sized for the L2 cache (see kSlabGroups) or, with
+// 16 registers (AVX2), in panels of L hat functions (3L columns of Ŷ, see kPanels).
 // Undamped tangent ≈ 0.39 M FMA + 0.07 M adds + 22 k shuffles; damped K 0.54 M, K and R 0.69 M.
 // For comparison: T_{iA,jD} = 4 Σ_{B,E} e_iB 𝕂_{AB,DE} e_jE done naively is 32⁴·9 = 9.4 M FMA;
 // contracting once (Y = Jᵀ𝕂, 1.6 M) then again (0.3 M) 1.9 M; with the split 𝕂 = Kˡ + Kˡᵀ
@@ -99,10 +100,8 @@ struct AlignedBuffer {
 // Per-thread scratch of the tangent (allocated on the first call on a thread): Ŷ (up to 528 x 96),
 // the 24 x 80 stage-1 block and the two 96 x 96 hat-space matrices of K and R (≈ 0.56 MB).
 struct Scratch {
-  AlignedBuffer y, yblk, yc, pk, pr, x, xr;
-  Scratch()
-      : y(static_cast<size_t>(kNP) * 96), yblk(24 * 80), yc(80 * 24), pk(96 * 24), pr(96 * 24), x(96 * 96),
-        xr(96 * 96) {}
+  AlignedBuffer y, yblk, x, xr;
+  Scratch() : y(static_cast<size_t>(kNP) * 96), yblk(24 * 80), x(96 * 96), xr(96 * 96) {}
 };
 Scratch& GetScratch() {
   thread_local Scratch s;
@@ -407,68 +406,19 @@ void Stage2(const double* Y, int g0, const double* w, double* X, bool lower) {
     if (v < vend) Stage2Rows<L, R, N>(t, Y, g0, w, d, v, vend, X);
   }
 }
-// Panels (the 16-register path, see kPanels): the 3L rows of X of the L hat functions
-// a0 = L·P .. a0+L−1, block by block, so the tensor block, the panel's part of Ŷ and the panel's
-// lines of X stay in L1. Stage 1 of block c for those hat functions (3L x nc, Stage1Row), L x L
-// transposes into yc[q][3L]; then stage 2 restricted to block c: for every column group d its 4
-// partners e_m in the block, X[rows, 3d+j] (+)= Σ_m w(j,e_m) yc[row(d,c,m)][:] (9 accumulators
-// read from X, or zero for the first block, and written back). With `lower` only the vectors on or
-// below the diagonal tile of column 3d (as Stage2). 𝕂̂ is read twice per call (once per member of
-// each pair, as the slabs do), Ŷ is never formed whole.
+// Panels (the 16-register path): stages 1 and 2 for L hat functions a0 = L·P .. a0+L−1 at a
+// time, i.e. rows 3L·P .. 3L·P+3L−1 of X. Stage 1 of every block for those hat functions (3L x nc,
+// Stage1Row), L x L transposes into the panel's part of Ŷ (528 x 3L, 50 KB with 4 lanes: it stays
+// close to L1, where a slab of 8 hat functions, 101 KB, streamed from L2); then stage 2 over all
+// 32 partners with one chunk of 3 vectors per column group (9 accumulators + 3 broadcasts + 1
+// load). With `lower` only the vectors on or below the diagonal tile of column 3d (as Stage2).
+// Same flops as the slabs; 𝕂̂ is still read once per member of each pair.
 template <int R>
 constexpr bool kPanels = R < 32;
 
-template <int L, int N>
-inline void PanelChunk(const Tables& t, const double* yc, int c, const double* w, int d, int v0, double* X,
-                       bool first) {
-  using V = simd::Vec<L>;
-  V acc[3][N];
-  for (int j = 0; j < 3; ++j)
-    for (int v = 0; v < N; ++v)
-      acc[j][v] = first ? Splat<L>(0) : Load<L>(X + (3 * d + j) * (3 * L) + L * (v0 + v));
-  for (int m = 0; m < 4; ++m) {
-    const double* y = yc + t.row[d][c][m] * (3 * L) + L * v0;
-    const double* we = w + 3 * t.partner[d][c][m];
-    V wj[3];
-    for (int j = 0; j < 3; ++j) wj[j] = Splat<L>(we[j]);
-    for (int v = 0; v < N; ++v) {
-      const V yv = Load<L>(y + L * v);
-      for (int j = 0; j < 3; ++j) acc[j][v] += wj[j] * yv;
-    }
-  }
-  for (int j = 0; j < 3; ++j)
-    for (int v = 0; v < N; ++v) Store<L>(X + (3 * d + j) * (3 * L) + L * (v0 + v), acc[j][v]);
-}
-// X: the panel, 96 columns of 3L rows (contiguous: the columns of X are 768 bytes apart and their
-// lines of one panel would crowd a few L1 sets).
-template <int L>
-inline void PanelStage2(const Tables& t, const double* yc, int c, const double* w, int P, double* X, bool lower) {
-  const bool first = c == 0;
-  const int dend = lower ? std::min(32, L * (P + 1)) : 32;  // 3d < 3L(P+1)
-  for (int d = 0; d < dend; ++d) {
-    const int v0 = lower ? std::max(0, (3 * d) / L - 3 * P) : 0;
-    if (v0 == 0)
-      PanelChunk<L, 3>(t, yc, c, w, d, 0, X, first);
-    else if (v0 == 1)
-      PanelChunk<L, 2>(t, yc, c, w, d, 1, X, first);
-    else
-      PanelChunk<L, 1>(t, yc, c, w, d, 2, X, first);
-  }
-}
-// The computed vectors of panel P (column groups d < dend, vectors from v0) into X.
-template <int L>
-inline void PanelStore(const double* pan, int P, double* X, bool lower) {
-  const int dend = lower ? std::min(32, L * (P + 1)) : 32;
-  for (int d = 0; d < dend; ++d) {
-    const int v0 = lower ? std::max(0, (3 * d) / L - 3 * P) : 0;
-    for (int j = 0; j < 3; ++j)
-      for (int v = v0; v < 3; ++v)
-        Store<L>(X + (3 * d + j) * 96 + 3 * L * P + L * v, Load<L>(pan + (3 * d + j) * (3 * L) + L * v));
-  }
-}
 // Stage 2 of a panel over all 32 partners e: rows v0 .. v0+N−1 (panel vectors) of columns 3d..3d+2.
 template <int L, int N>
-inline void PanelChunkAll(const Tables& t, const double* yp, const double* w, int d, int v0, double* X) {
+inline void PanelChunk(const Tables& t, const double* yp, const double* w, int d, int v0, double* X) {
   using V = simd::Vec<L>;
   V acc[3][N];
   for (int j = 0; j < 3; ++j)
@@ -486,18 +436,20 @@ inline void PanelChunkAll(const Tables& t, const double* yp, const double* w, in
     for (int v = 0; v < N; ++v) Store<L>(X + (3 * d + j) * 96 + L * (v0 + v), acc[j][v]);
 }
 template <int L>
-inline void PanelStage2All(const Tables& t, const double* yp, const double* w, int P, double* X, bool lower) {
+inline void PanelStage2(const Tables& t, const double* yp, const double* w, int P, double* X, bool lower) {
   const int dend = lower ? std::min(32, L * (P + 1)) : 32;  // 3d < 3L(P+1)
   for (int d = 0; d < dend; ++d) {
     const int v0 = lower ? std::max(0, (3 * d) / L - 3 * P) : 0;
     if (v0 == 0)
-      PanelChunkAll<L, 3>(t, yp, w, d, 0, X);
+      PanelChunk<L, 3>(t, yp, w, d, 0, X);
     else if (v0 == 1)
-      PanelChunkAll<L, 2>(t, yp, w, d, 1, X);
+      PanelChunk<L, 2>(t, yp, w, d, 1, X);
     else
-      PanelChunkAll<L, 1>(t, yp, w, d, 2, X);
+      PanelChunk<L, 1>(t, yp, w, d, 2, X);
   }
 }
+// T̂(e, wK) into Xk (lower tiles with lowerK) and, if Xr, T̂(e, wR) into Xr (lower tiles); yb: 3L x 80
+// stage-1 block, yp: the panel's Ŷ (528 x 3L).
 template <int L, int R>
 void PanelTangent(const double* K, const double* eh, const double* wK, const double* wR, double* Xk, double* Xr,
                   bool lowerK, double* yb, double* yp) {
@@ -523,8 +475,8 @@ void PanelTangent(const double* K, const double* eh, const double* wK, const dou
           for (int k = 0; k < L; ++k) Store<L>(yc + (L * vb + k) * (3 * L) + L * rb, b[k]);
         }
     }
-    PanelStage2All<L>(t, yp, wK, P, Xk + 3 * L * P, lowerK);
-    if (Xr) PanelStage2All<L>(t, yp, wR, P, Xr + 3 * L * P, true);
+    PanelStage2<L>(t, yp, wK, P, Xk + 3 * L * P, lowerK);
+    if (Xr) PanelStage2<L>(t, yp, wR, P, Xr + 3 * L * P, true);
   }
 }
 // Ĝ as a full symmetric 32 x 32 matrix (row-major, 64-aligned rows).
