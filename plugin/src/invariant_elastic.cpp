@@ -25,7 +25,8 @@
 //             diagonal, 157 k with 4 lanes, 163 k with 8, then mirrored);
 //             û = ê + βė̂ (damped K), û = ê (undamped K, and R = β T̂(e,e));
 //   K̂ += 2Ĝ⊗I, then K = (Hd⊗I12) K̂ (Hd⊗I12)ᵀ by Walsh–Hadamard butterflies (55 k adds + 9 k scalings).
-// Stages 1 and 2 go through Ŷ in column slabs sized for the L2 cache (see kSlabGroups).
+// Stages 1 and 2 go through Ŷ in column slabs sized for the L2 cache (see kSlabGroups) or, with
+// 16 registers (AVX2), in panels of L hat functions (3L columns of Ŷ, see kPanels).
 // Undamped tangent ≈ 0.39 M FMA + 0.07 M adds + 22 k shuffles; damped K 0.54 M, K and R 0.69 M.
 // For comparison: T_{iA,jD} = 4 Σ_{B,E} e_iB 𝕂_{AB,DE} e_jE done naively is 32⁴·9 = 9.4 M FMA;
 // contracting once (Y = Jᵀ𝕂, 1.6 M) then again (0.3 M) 1.9 M; with the split 𝕂 = Kˡ + Kˡᵀ
@@ -405,6 +406,79 @@ void Stage2(const double* Y, int g0, const double* w, double* X, bool lower) {
     if (v < vend) Stage2Rows<L, R, N>(t, Y, g0, w, d, v, vend, X);
   }
 }
+// Panels (the 16-register path): stages 1 and 2 for L hat functions a0 = L·P .. a0+L−1 at a
+// time, i.e. rows 3L·P .. 3L·P+3L−1 of X. Stage 1 of every block for those hat functions (3L x nc,
+// Stage1Row), L x L transposes into the panel's part of Ŷ (528 x 3L, 50 KB with 4 lanes: it stays
+// close to L1, where a slab of 8 hat functions, 101 KB, streamed from L2); then stage 2 over all
+// 32 partners with one chunk of 3 vectors per column group (9 accumulators + 3 broadcasts + 1
+// load). With `lower` only the vectors on or below the diagonal tile of column 3d (as Stage2).
+// Same flops as the slabs; 𝕂̂ is still read once per member of each pair.
+template <int R>
+constexpr bool kPanels = R < 32;
+
+// Stage 2 of a panel over all 32 partners e: rows v0 .. v0+N−1 (panel vectors) of columns 3d..3d+2.
+template <int L, int N>
+inline void PanelChunk(const Tables& t, const double* yp, const double* w, int d, int v0, double* X) {
+  using V = simd::Vec<L>;
+  V acc[3][N];
+  for (int j = 0; j < 3; ++j)
+    for (int v = 0; v < N; ++v) acc[j][v] = Splat<L>(0);
+  for (int e = 0; e < 32; ++e) {
+    const double* y = yp + t.pidx[d][e] * (3 * L) + L * v0;
+    V wj[3];
+    for (int j = 0; j < 3; ++j) wj[j] = Splat<L>(w[3 * e + j]);
+    for (int v = 0; v < N; ++v) {
+      const V yv = Load<L>(y + L * v);
+      for (int j = 0; j < 3; ++j) acc[j][v] += wj[j] * yv;
+    }
+  }
+  for (int j = 0; j < 3; ++j)
+    for (int v = 0; v < N; ++v) Store<L>(X + (3 * d + j) * 96 + L * (v0 + v), acc[j][v]);
+}
+template <int L>
+inline void PanelStage2(const Tables& t, const double* yp, const double* w, int P, double* X, bool lower) {
+  const int dend = lower ? std::min(32, L * (P + 1)) : 32;  // 3d < 3L(P+1)
+  for (int d = 0; d < dend; ++d) {
+    const int v0 = lower ? std::max(0, (3 * d) / L - 3 * P) : 0;
+    if (v0 == 0)
+      PanelChunk<L, 3>(t, yp, w, d, 0, X);
+    else if (v0 == 1)
+      PanelChunk<L, 2>(t, yp, w, d, 1, X);
+    else
+      PanelChunk<L, 1>(t, yp, w, d, 2, X);
+  }
+}
+// T̂(e, wK) into Xk (lower tiles with lowerK) and, if Xr, T̂(e, wR) into Xr (lower tiles); yb: 3L x 80
+// stage-1 block, yp: the panel's Ŷ (528 x 3L).
+template <int L, int R>
+void PanelTangent(const double* K, const double* eh, const double* wK, const double* wR, double* Xk, double* Xr,
+                  bool lowerK, double* yb, double* yp) {
+  using V = simd::Vec<L>;
+  const Tables& t = T();
+  for (int P = 0; P < 32 / L; ++P) {
+    const int a0 = L * P;
+    for (int c = 0; c < kBlocks; ++c) {
+      const int nc = kBlockSize[c];
+      const double* Kc = K + BlockStorageOffset(c);
+      for (int a = a0; a < a0 + L; ++a) {
+        if (nc == 80)
+          Stage1Row<L, R, 80>(t, Kc, c, a, a0, eh, yb);
+        else
+          Stage1Row<L, R, 64>(t, Kc, c, a, a0, eh, yb);
+      }
+      V b[L];
+      double* yc = yp + kBlockOffset[c] * (3 * L);
+      for (int rb = 0; rb < 3; ++rb)
+        for (int vb = 0; vb < nc / L; ++vb) {
+          for (int k = 0; k < L; ++k) b[k] = Load<L>(yb + (L * rb + k) * nc + L * vb);
+          simd::Transpose<L>(b);
+          for (int k = 0; k < L; ++k) Store<L>(yc + (L * vb + k) * (3 * L) + L * rb, b[k]);
+        }
+    }
+    PanelStage2<L>(t, yp, wK, P, Xk + 3 * L * P, lowerK);
+    if (Xr) PanelStage2<L>(t, yp, wR, P, Xr + 3 * L * P, true);
+  }
+}
 // Ĝ as a full symmetric 32 x 32 matrix (row-major, 64-aligned rows).
 void FullG(const double* G, double* Gf) {
   const Tables& t = T();
@@ -663,10 +737,15 @@ void ForceAndTangentKernel(const double* Kt, const double* gamma0, const Mat3x32
     wK[k] = 4.0 * (damped ? eh[k] + beta * edh[k] : eh[k]);
   }
   // T̂(e, u), u = e + βė (u = e undamped: symmetric) into x; with R also T̂(e, e) into xr
-  for (int g0 = 0; g0 < 4; g0 += kSlabGroups<R>) {
-    Stage1<L, R>(Kt, eh, g0, s.yblk.p, s.y.p);
-    if (want_R) Stage2<L, R>(s.y.p, g0, wR, s.xr.p, true);
-    Stage2<L, R>(s.y.p, g0, wK, s.x.p, !damped);
+  if constexpr (kPanels<R>) {
+    PanelTangent<L, R>(Kt, eh, wK, want_R ? wR : nullptr, s.x.p, want_R ? s.xr.p : nullptr, !damped, s.yblk.p,
+                       s.y.p);
+  } else {
+    for (int g0 = 0; g0 < 4; g0 += kSlabGroups<R>) {
+      Stage1<L, R>(Kt, eh, g0, s.yblk.p, s.y.p);
+      if (want_R) Stage2<L, R>(s.y.p, g0, wR, s.xr.p, true);
+      Stage2<L, R>(s.y.p, g0, wK, s.x.p, !damped);
+    }
   }
   if (want_R) {
     simd::MirrorLowerTiles<L>(s.xr.p, 96, false);
