@@ -267,12 +267,10 @@ BENCHMARK_CAPTURE(BM_MakeFixedLength, quad4, ElasticPath::kQuadrature, 4)->Unit(
 BENCHMARK_CAPTURE(BM_MakeFixedLength, quad7, ElasticPath::kQuadrature, 7)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_MakeFixedLength, invariant, ElasticPath::kInvariant, 4)->Unit(benchmark::kMillisecond);
 
-// CalcInertiaTables (ALE, once per length change; element_ale.cpp), 64 points:
-//   shape data in dual numbers (c, ∂/∂c): basis 1392 + ≈ 202 dual flops x 32 functions ≈ 7856 / point
-//   (≈ 0.503 Mflop); 16 integrals X = U_u W U_vᵀ with its c-derivative (3 products of the
-//   scaled U by U_v and one more): 4·2·32·32·64 + 3·2048 + 2·1024 = 532480 each (8.52 Mflop);
-//   m0, mh and their derivatives 3·(2·32·64 + 2·2·32·64 + 32) = 36960.
-constexpr double kInertiaTablesFlops = 64.0 * 7856 + 16.0 * 532480 + 36960;
+// CalcInertiaTables (ALE, per length change; element_ale.cpp): the unit-length tables (integrated
+// once per element) scaled entry by entry, value c^e u and derivative e c^(e−1) u: 3 multiplies
+// for each of the 16 · 1024 + 3 · 32 entries, and 8 for the powers of c.
+constexpr double kInertiaTablesFlops = 3.0 * (16 * 1024 + 3 * 32) + 8;
 
 void BM_CalcInertiaTables(benchmark::State& state) {
   const auto el = MakeElement(ElasticPath::kQuadrature, 4);
@@ -282,7 +280,7 @@ void BM_CalcInertiaTables(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   SetFlops(state, kInertiaTablesFlops);
-  state.SetLabel("exact (4 points), per length change");
+  state.SetLabel("exact (unit tables scaled), per length change");
 }
 BENCHMARK(BM_CalcInertiaTables)->Unit(benchmark::kMicrosecond);
 

@@ -370,7 +370,8 @@ TEST(AleMassMatrix, MassTimesVectorJacobianEqualsFiniteDifference) {
 
 TEST(InertiaTables, DerivativesInCEqualFiniteDifferences) {
   const auto el = MakeElement();
-  const double c = kC, h = 1e-6 * kC;
+  for (const double c : {kC, 0.05 * kC, 8.0 * kC}) {
+  const double h = 1e-6 * c;
   const auto t = el.CalcInertiaTables(c);
   const auto tp = el.CalcInertiaTables(c + h), tm = el.CalcInertiaTables(c - h);
   EXPECT_DOUBLE_EQ(t.c, c);
@@ -398,28 +399,39 @@ TEST(InertiaTables, DerivativesInCEqualFiniteDifferences) {
   }
   for (int p = 0; p < 3; ++p) check(t.d_dc.M0hh[p], tp.value.M0hh[p], tm.value.M0hh[p], "M0hh[" + std::to_string(p) + "]");
   Print("inertia tables d/dc vs FD (worst member)", worst);
+  }
 }
 
 TEST(InertiaTables, ValuesMatchIndependentQuadrature) {
+  // The tables are those of unit length scaled entry by entry by powers of c: checked against
+  // this file's own quadrature of the shape functions at lengths over four decades.
   const auto el = MakeElement();
-  const auto t = el.CalcInertiaTables(kC);
-  const Vec98 q = RandomState(7);  // h1, h2 = kH1, kH2 -> c = kC
-  Mat32 M00 = Mat32::Zero(), Mhh01 = Mat32::Zero(), Mh_hh12 = Mat32::Zero(), M0hh2 = Mat32::Zero();
-  std::array<Mat32, 2> M0{Mat32::Zero(), Mat32::Zero()};
-  for (const Point& p : Points(q)) {
-    const double w = p.w * kMat.rho;
-    M00 += w * p.sh.S * p.sh.S.transpose();
-    for (int j = 0; j < 2; ++j) M0[j] += w * p.sh.S * p.sh.S_h[j].transpose();
-    Mhh01 += w * p.sh.S_h[0] * p.sh.S_h[1].transpose();
-    Mh_hh12 += w * p.sh.S_h[1] * p.sh.S_hh[0].transpose();
-    M0hh2 += w * p.sh.S * p.sh.S_hh[2].transpose();
+  for (const double c : {kC, 1e-3 * kC, 0.31 * kC, 4.7 * kC, 30.0 * kC}) {
+    // (h1 of the order of c: the reference's points X = h1 + (1 + ζ) c / 2 lose digits to h1 / c)
+    const Vec98 q = RandomState(7, 0.4 * c, 1.4 * c);
+    const auto t = el.CalcInertiaTables(C(q));
+    Mat32 M00 = Mat32::Zero(), Mhh01 = Mat32::Zero(), Mh_hh12 = Mat32::Zero(), M0hh2 = Mat32::Zero();
+    std::array<Mat32, 2> M0{Mat32::Zero(), Mat32::Zero()};
+    ale::Vec32 m0 = ale::Vec32::Zero(), mh1 = ale::Vec32::Zero();
+    for (const Point& p : Points(q)) {
+      const double w = p.w * kMat.rho;
+      M00 += w * p.sh.S * p.sh.S.transpose();
+      for (int j = 0; j < 2; ++j) M0[j] += w * p.sh.S * p.sh.S_h[j].transpose();
+      Mhh01 += w * p.sh.S_h[0] * p.sh.S_h[1].transpose();
+      Mh_hh12 += w * p.sh.S_h[1] * p.sh.S_hh[0].transpose();
+      M0hh2 += w * p.sh.S * p.sh.S_hh[2].transpose();
+      m0 += w * p.sh.S;
+      mh1 += w * p.sh.S_h[1];
+    }
+    EXPECT_LT(RelDiff(t.value.M00, M00), 1e-13) << c;
+    EXPECT_LT(RelDiff(t.value.M0[0], M0[0]), 1e-13) << c;
+    EXPECT_LT(RelDiff(t.value.M0[1], M0[1]), 1e-13) << c;
+    EXPECT_LT(RelDiff(t.value.Mhh[0][1], Mhh01), 1e-13) << c;
+    EXPECT_LT(RelDiff(t.value.Mh_hh[1][0], Mh_hh12), 1e-13) << c;
+    EXPECT_LT(RelDiff(t.value.M0hh[2], M0hh2), 1e-13) << c;
+    EXPECT_LT(RelDiff(t.value.m0, m0), 1e-13) << c;
+    EXPECT_LT(RelDiff(t.value.mh[1], mh1), 1e-13) << c;
   }
-  EXPECT_LT(RelDiff(t.value.M00, M00), 1e-13);
-  EXPECT_LT(RelDiff(t.value.M0[0], M0[0]), 1e-13);
-  EXPECT_LT(RelDiff(t.value.M0[1], M0[1]), 1e-13);
-  EXPECT_LT(RelDiff(t.value.Mhh[0][1], Mhh01), 1e-13);
-  EXPECT_LT(RelDiff(t.value.Mh_hh[1][0], Mh_hh12), 1e-13);
-  EXPECT_LT(RelDiff(t.value.M0hh[2], M0hh2), 1e-13);
 }
 
 // =============================================================================================

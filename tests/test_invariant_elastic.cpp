@@ -157,3 +157,30 @@ TEST(InvariantElastic, MixedStressTangentEqualsExactQuadrature) {
     EXPECT_LT(RelDiff(dK2, Mat96(4.0 * dK)), 1e-12) << "the change must be quadratic in de";
   }
 }
+
+TEST(InvariantElastic, EnergyFormedWithTheForceIsTheStrainEnergyBitForBit) {
+  // The energy CalcElasticForce forms with the force (from the same Gram matrix and stress) is
+  // CalcStrainEnergy's, bit for bit, with and without Kelvin–Voigt damping (then the elastic
+  // Gram matrix apart from the damped stress), and the force is unchanged by asking for it;
+  // the quadrature path does not form it (NaN).
+  for (const double beta : {0.0, 0.01}) {
+    for (const Case& k : kCases) {
+      const auto inv = Make(k.a, k.b, ale::ElasticPath::kInvariant, 4, beta);
+      const auto t = inv.MakeFixedLength(k.c);
+      const Mat3x32 e = State(k);
+      const Mat3x32 v = State({k.a, k.b, k.c, 0.2, k.seed + 100}) - ale_test::BoxNodalVectors(k.a, k.b, k.c);
+      Vec96 f1, f2;
+      double U = -1.0;
+      inv.CalcElasticForce(*t, e, &v, &f1);
+      inv.CalcElasticForce(*t, e, &v, &f2, &U);
+      EXPECT_EQ(U, inv.CalcStrainEnergy(*t, e)) << beta;
+      EXPECT_GT(U, 0.0);
+      EXPECT_EQ((f1 - f2).lpNorm<Eigen::Infinity>(), 0.0);
+    }
+  }
+  const auto quad = Make(0.7, 0.3, ale::ElasticPath::kQuadrature, 4);
+  Vec96 f;
+  double U = 0.0;
+  quad.CalcElasticForce(*quad.MakeFixedLength(1.3), State(kCases[0]), nullptr, &f, &U);
+  EXPECT_TRUE(std::isnan(U));
+}

@@ -82,3 +82,30 @@ TEST(ModelThreads, RejectsABadThreadCount) {
 }
 
 }  // namespace
+
+TEST(ModelEnergies, StrainEnergyOfTheLastResidualIsReusedOnlyAtItsCoordinates) {
+  // CalcEnergies takes the fixed-length elements' strain energies formed with the forces of the
+  // last residual-only Evaluate when the coordinates are still those; after a SetState to other
+  // coordinates, or an Evaluate with the matrix, it forms them again. Each case equals a model
+  // that never evaluated a residual, bit for bit.
+  auto m = MakeModel(), ref = MakeModel();
+  const State s1 = Perturbed(*m);
+  State s2 = s1;
+  for (int i = 0; i < s2.q.size(); ++i) s2.q[i] += 2e-3 * std::cos(0.4 * i);
+  const Eigen::VectorXd mu = Eigen::VectorXd::Zero(m->num_multipliers());
+  Eigen::VectorXd r, phi;
+  double scale;
+  const auto strain_at = [&](const State& s) {
+    ref->SetState(0.0, s.q, s.v, s.a);
+    return ref->CalcEnergies().strain;
+  };
+  m->Evaluate(0.0, s1.q, s1.v, s1.a, mu, 1.0, 0.0, 1.0, &r, &phi, nullptr, &scale);
+  EXPECT_EQ(m->CalcEnergies().strain, strain_at(s1));
+  m->SetState(0.0, s2.q, s2.v, s2.a);
+  EXPECT_EQ(m->CalcEnergies().strain, strain_at(s2));
+  EXPECT_NE(strain_at(s1), strain_at(s2));
+  m->Evaluate(0.0, s1.q, s1.v, s1.a, mu, 1.0, 0.0, 1.0, &r, &phi, nullptr, &scale);
+  ale::SparseMatrix A;
+  m->Evaluate(0.0, s2.q, s2.v, s2.a, mu, 1.0, 0.0, 1.0, &r, &phi, &A, &scale);
+  EXPECT_EQ(m->CalcEnergies().strain, strain_at(s2));
+}

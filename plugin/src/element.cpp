@@ -27,6 +27,7 @@ SolidElement::SolidElement(double a, double b, const Material& material, const E
   ThrowIfNotPositive("ale::SolidElement", "b", b);
   material_.Validate();
   options_.Validate();
+  unit_inertia_ = MakeUnitInertia();
 }
 
 void SolidElement::ValidateState(const Vec98& q, const char* where) {

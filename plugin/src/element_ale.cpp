@@ -225,8 +225,70 @@ double SolidElement::CalcAleStrainEnergy(const Vec98& q) const {
   return U;
 }
 
+// The tables' dependence on c is a power per entry. With X = h1 + (1 + ζ) c / 2, every shape
+// quantity is a monomial in c (EvaluateShapeAt): S ∝ c^κ, S,h ∝ c^(κ−1), S,hh ∝ c^(κ−2), with
+// κ(A) = 1 for the axial-slope functions (σ = c) and 0 for the others, and the weight of a point
+// ∝ c. So X_AB(c) = c^(e_AB) X_AB(1), e_AB = κ(A) + κ(B) + 1 + (powers of the two factors):
+// exact, and d/dc X_AB = e_AB X_AB(c) / c. The tables of unit length are integrated once per
+// element (a, b, ρ); a call then scales them (≈ 33 k multiplications instead of the quadrature's
+// 9 M flop).
+struct SolidElement::UnitInertia {
+  std::once_flag once;
+  InertiaTables t;
+};
+
+std::shared_ptr<SolidElement::UnitInertia> SolidElement::MakeUnitInertia() { return std::make_shared<UnitInertia>(); }
+
+namespace {
+inline int Kappa(int A) { return A % 4 == 3 ? 1 : 0; }
+// value = c^e u, derivative = e c^(e−1) u for every entry; base: the powers of c of the two
+// factors and the weight.
+void ScaleTable(const Mat32& u, int base, const double* pw, Mat32* x, Mat32* dx) {
+  for (int B = 0; B < 32; ++B)
+    for (int A = 0; A < 32; ++A) {
+      const int e = base + Kappa(A) + Kappa(B);
+      (*x)(A, B) = pw[e] * u(A, B);
+      (*dx)(A, B) = e * pw[e - 1] * u(A, B);
+    }
+}
+void ScaleVector(const Vec32& u, int base, const double* pw, Vec32* x, Vec32* dx) {
+  for (int A = 0; A < 32; ++A) {
+    const int e = base + Kappa(A);
+    (*x)[A] = pw[e] * u[A];
+    (*dx)[A] = e * pw[e - 1] * u[A];
+  }
+}
+}  // namespace
+
 InertiaTables SolidElement::CalcInertiaTables(double c) const {
   ThrowIfNotPositive("ale::SolidElement::CalcInertiaTables", "c", c);
+  if (!unit_inertia_) return IntegrateInertiaTables(c);  // (an element made before the tables' first use)
+  std::call_once(unit_inertia_->once, [&] { unit_inertia_->t = IntegrateInertiaTables(1.0); });
+  const InertiaTables::Set& u = unit_inertia_->t.value;
+  // pw[e + 4] = c^e, e = −4 .. 4 (the derivative of c^(−3) needs c^(−4))
+  double pw_store[9];
+  double* const pw = pw_store + 4;
+  pw[0] = 1.0;
+  for (int e = 1; e <= 4; ++e) pw[e] = pw[e - 1] * c;
+  const double ic = 1.0 / c;
+  for (int e = -1; e >= -4; --e) pw[e] = pw[e + 1] * ic;
+  InertiaTables t;
+  t.c = c;
+  InertiaTables::Set &v = t.value, &d = t.d_dc;
+  // exponents: S 0, S,h −1, S,hh −2, the weight +1
+  ScaleTable(u.M00, 1, pw, &v.M00, &d.M00);
+  for (int j = 0; j < 2; ++j) {
+    ScaleTable(u.M0[j], 0, pw, &v.M0[j], &d.M0[j]);
+    for (int k = 0; k < 2; ++k) ScaleTable(u.Mhh[j][k], -1, pw, &v.Mhh[j][k], &d.Mhh[j][k]);
+    for (int p = 0; p < 3; ++p) ScaleTable(u.Mh_hh[j][p], -2, pw, &v.Mh_hh[j][p], &d.Mh_hh[j][p]);
+    ScaleVector(u.mh[j], 0, pw, &v.mh[j], &d.mh[j]);
+  }
+  for (int p = 0; p < 3; ++p) ScaleTable(u.M0hh[p], -1, pw, &v.M0hh[p], &d.M0hh[p]);
+  ScaleVector(u.m0, 1, pw, &v.m0, &d.m0);
+  return t;
+}
+
+InertiaTables SolidElement::IntegrateInertiaTables(double c) const {
   // Integrands are of degree ≤ 6 per direction: 4 points are exact.
   const ParentRule& rule = GetParentRule(4);
   const int np = static_cast<int>(rule.basis.size());

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -471,13 +472,14 @@ void QuadratureForceAndTangent(const TablesView& t, const double* weights, const
 namespace detail {
 
 void KernelAccess::ElasticForce(const SolidElement& el, const FixedLengthTables& t, const Mat3x32& e,
-                                const Mat3x32* e_dot, Vec96* f, KernelShape shape) {
+                                const Mat3x32* e_dot, Vec96* f, KernelShape shape, double* energy) {
   const double beta = el.options().stiffness_damping;
   if (beta == 0.0) e_dot = nullptr;
   if (t.invariant()) {
-    InvariantForce(*t.invariant(), e, e_dot, beta, f, shape);
+    InvariantForce(*t.invariant(), e, e_dot, beta, f, shape, energy);
     return;
   }
+  if (energy) *energy = std::numeric_limits<double>::quiet_NaN();  // (quadrature: not formed with the force)
   const ElasticLaw law = ElasticLaw::Of(el.material(), el.options().locking);
   const TablesView v = View(t, t.Dv_, t.wv_);
   constexpr int L512 = simd::kAvx512Lanes, R512 = simd::kAvx512Registers;
@@ -518,9 +520,9 @@ void KernelAccess::ElasticForceAndTangent(const SolidElement& el, const FixedLen
 
 }  // namespace detail
 
-void SolidElement::CalcElasticForce(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot,
-                                    Vec96* f) const {
-  detail::KernelAccess::ElasticForce(*this, t, e, e_dot, f, detail::KernelShape::kNative);
+void SolidElement::CalcElasticForce(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot, Vec96* f,
+                                    double* energy) const {
+  detail::KernelAccess::ElasticForce(*this, t, e, e_dot, f, detail::KernelShape::kNative, energy);
 }
 
 void SolidElement::CalcElasticForceAndTangent(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot,

@@ -19,13 +19,13 @@ enum class KernelShape { kNative, kAvx512 };
 struct KernelAccess {
   // As SolidElement::CalcElasticForce / CalcElasticForceAndTangent (either path).
   static void ElasticForce(const SolidElement& el, const FixedLengthTables& t, const Mat3x32& e,
-                           const Mat3x32* e_dot, Vec96* f, KernelShape shape);
+                           const Mat3x32* e_dot, Vec96* f, KernelShape shape, double* energy = nullptr);
   static void ElasticForceAndTangent(const SolidElement& el, const FixedLengthTables& t, const Mat3x32& e,
                                      const Mat3x32* e_dot, Vec96* f, Mat96* K, Mat96* R, const Mat3x32* de,
                                      KernelShape shape);
   // As InvariantElastic::CalcForce / CalcForceAndTangent.
   static void InvariantForce(const InvariantElastic& inv, const Mat3x32& e, const Mat3x32* e_dot, double beta,
-                             Vec96* f, KernelShape shape);
+                             Vec96* f, KernelShape shape, double* energy = nullptr);
   static void InvariantForceAndTangent(const InvariantElastic& inv, const Mat3x32& e, const Mat3x32* e_dot,
                                        double beta, Vec96* f, Mat96* K, Mat96* R, const Mat3x32* de,
                                        KernelShape shape);

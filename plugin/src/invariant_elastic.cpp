@@ -701,13 +701,28 @@ namespace {
 
 template <int L, int R>
 void ForceKernel(const double* Kt, const double* gamma0, const Mat3x32& e, const Mat3x32* e_dot, double beta,
-                 Vec96* f) {
+                 Vec96* f, double* energy) {
   alignas(64) double eh[96], edh[96], x[kNP], G[kNP];
   const bool damped = e_dot != nullptr && beta != 0.0;
   HatCentred(e, eh);
   if (damped) HatCentred(*e_dot, edh);
   PackedStrainGram<L>(eh, damped ? edh : nullptr, beta, gamma0, x);
   MatVec<L, R>(Kt, x, G);
+  if (energy) {
+    // U = ½ ΔΓ : 𝕂 : ΔΓ = ½ x·G (the off-diagonal pairs doubled in x), as CalcEnergy forms it
+    alignas(64) double xe[kNP], Ge[kNP];
+    const double* xu = x;
+    const double* Gu = G;
+    if (damped) {  // x and G hold the Kelvin–Voigt stress: the elastic ones apart
+      PackedStrainGram<L>(eh, nullptr, 0.0, gamma0, xe);
+      MatVec<L, R>(Kt, xe, Ge);
+      xu = xe;
+      Gu = Ge;
+    }
+    double U = 0.0;
+    for (int g = 0; g < kNP; ++g) U += xu[g] * Gu[g];
+    *energy = 0.5 * U;
+  }
   alignas(64) double Gf[32 * 32];
   FullG(G, Gf);
   ForceFromG<L, R>(eh, Gf, f);
@@ -775,13 +790,13 @@ void ForceAndTangentKernel(const double* Kt, const double* gamma0, const Mat3x32
 namespace detail {
 
 void KernelAccess::InvariantForce(const InvariantElastic& inv, const Mat3x32& e, const Mat3x32* e_dot, double beta,
-                                  Vec96* f, KernelShape shape) {
+                                  Vec96* f, KernelShape shape, double* energy) {
   const auto& I = *inv.impl_;
   constexpr int L512 = simd::kAvx512Lanes, R512 = simd::kAvx512Registers;
   if (shape == KernelShape::kAvx512)
-    ForceKernel<L512, R512>(I.K.p, I.gamma0, e, e_dot, beta, f);
+    ForceKernel<L512, R512>(I.K.p, I.gamma0, e, e_dot, beta, f, energy);
   else
-    ForceKernel<simd::kLanes, simd::kRegisters>(I.K.p, I.gamma0, e, e_dot, beta, f);
+    ForceKernel<simd::kLanes, simd::kRegisters>(I.K.p, I.gamma0, e, e_dot, beta, f, energy);
 }
 
 void KernelAccess::InvariantForceAndTangent(const InvariantElastic& inv, const Mat3x32& e, const Mat3x32* e_dot,
@@ -797,8 +812,8 @@ void KernelAccess::InvariantForceAndTangent(const InvariantElastic& inv, const M
 
 }  // namespace detail
 
-void InvariantElastic::CalcForce(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f) const {
-  detail::KernelAccess::InvariantForce(*this, e, e_dot, beta, f, detail::KernelShape::kNative);
+void InvariantElastic::CalcForce(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f, double* energy) const {
+  detail::KernelAccess::InvariantForce(*this, e, e_dot, beta, f, detail::KernelShape::kNative, energy);
 }
 
 double InvariantElastic::CalcEnergy(const Mat3x32& e) const {

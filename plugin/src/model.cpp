@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <queue>
 
 #include "ale/errors.hpp"
@@ -428,6 +429,8 @@ void Model::BuildPattern() {
       else zero_ranges_.emplace_back(p, p + 1);
     }
   element_scale2_.assign(slot_index, 0.0);
+  element_strain_.assign(slot_index, std::numeric_limits<double>::quiet_NaN());
+  strain_cached_ = false;
 }
 
 bool Model::SetTangentIncrement(const Eigen::VectorXd* dq) {
@@ -458,6 +461,7 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
   ScatterUnknowns(au, &a_);
   const int N = num_coordinates(), n = num_unknowns();
   residual_.setZero(N);
+  strain_cached_ = false;
   Eigen::VectorXd& R = residual_;
   double scale2 = 0.0;
   if (A) {
@@ -501,7 +505,7 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
         b.element.CalcElasticForceAndTangent(*tab, ee, &ve, &f, &K, damped ? &Rv : nullptr,
                                              mixed_tangent_ ? &de : nullptr);
       } else {
-        b.element.CalcElasticForce(*tab, ee, &ve, &f);
+        b.element.CalcElasticForce(*tab, ee, &ve, &f, &element_strain_[ref.slot_index]);
       }
       const Mat32& Mc = tab->compact_mass();
       const Mat3x32 mv = ae + alpha * ve;
@@ -643,6 +647,10 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
     r->resize(n);
     for (int i = 0; i < n; ++i) (*r)[i] = R[unknown_to_global_[i]];
   }
+  if (!A) {  // every fixed-length element's energy came with its force (or is NaN)
+    strain_q_ = q_;
+    strain_cached_ = true;
+  }
   if (force_scale) {
     // Floor at the round-off level of the elastic forces: residual noise of ~1e-12·E·A was
     // measured on unloaded beams, so with residual_tol = 1e-8 a floor of 1e-4·E·A keeps the
@@ -736,15 +744,19 @@ Energies Model::CalcEnergies() const {
   // The per-element tables (fast path or ALE) exist only after Finalize().
   if (!finalized_) throw InvalidArgument("ale::Model::CalcEnergies: call Finalize() after changing the model");
   Energies en;
+  // The elements' strain energies of the last residual, if it was evaluated at these coordinates.
+  const bool cached = strain_cached_ && strain_q_.size() == q_.size() && (strain_q_.array() == q_.array()).all();
+  int slot = 0;
   for (const auto& bp : bodies_) {
     const Body& b = *bp;
-    for (int e = 0; e < b.mesh.num_elements(); ++e) {
+    for (int e = 0; e < b.mesh.num_elements(); ++e, ++slot) {
       const auto dofs = b.mesh.element_coordinates(e);
       const Vec98 q = GatherElement(dofs, b.offset, q_), v = GatherElement(dofs, b.offset, v_);
       if (const FixedLengthTables* tab = b.element_table[e]) {
         const Mat3x32 ee = NodalVectors(q), ve = NodalVectors(v);
         en.kinetic += 0.5 * TimesCompactMass(ve, tab->compact_mass()).cwiseProduct(ve).sum();
-        en.strain += b.element.CalcStrainEnergy(*tab, ee);
+        const double U = cached ? element_strain_[slot] : std::numeric_limits<double>::quiet_NaN();
+        en.strain += std::isnan(U) ? b.element.CalcStrainEnergy(*tab, ee) : U;
         en.gravity -= gravity_.dot(ee * tab->mass_moment());
       } else {
         const InertiaTables it = b.element.CalcInertiaTables(q[kH2] - q[kH1]);

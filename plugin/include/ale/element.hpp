@@ -122,7 +122,10 @@ class SolidElement {
 
   /// Elastic force F^e (Eq. 9), 96 nodal rows; with `e_dot` non-null, Kelvin–Voigt damping
   /// is included (S = C:(E + βĖ)). No heap allocation.
-  void CalcElasticForce(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot, Vec96* f) const;
+  /// `energy` (may be null): the strain energy at e where the path forms it with the force (the
+  /// invariant path: CalcStrainEnergy's value bit for bit, for 528 multiply-adds); NaN otherwise.
+  void CalcElasticForce(const FixedLengthTables& t, const Mat3x32& e, const Mat3x32* e_dot, Vec96* f,
+                        double* energy = nullptr) const;
 
   /// F^e and K = ∂F^e/∂q_e (Eq. 15, 96 x 96); with damping also R = ∂F^e/∂q̇_e (may be null).
   /// `de` (may be null): the last Newton increment of e; K's geometric part then uses the stress
@@ -146,7 +149,9 @@ class SolidElement {
   /// Strain energy of the ALE element (same quadrature).
   double CalcAleStrainEnergy(const Vec98& q) const;
 
-  /// Compact inertia integrals at length c (exact: 4 Gauss points per direction).
+  /// Compact inertia integrals at length c, exact: each entry is a power of c times its value at
+  /// unit length (integrated by 4 Gauss points per direction at the first call, then scaled).
+  /// Thread-safe.
   InertiaTables CalcInertiaTables(double c) const;
 
   /// Variable mass matrix (Eq. 8), 98 x 98, symmetric.
@@ -172,6 +177,8 @@ class SolidElement {
   static void ValidateState(const Vec98& q, const char* where);
 
  private:
+  /// CalcInertiaTables by 4-point quadrature at length c (the unit-length tables' source).
+  InertiaTables IntegrateInertiaTables(double c) const;
   // Fills the quadrature tables of length c into t (reusing its storage); no mass, no invariant tensors.
   void FillElasticTables(double c, int points, FixedLengthTables* t) const;
   /// Gauss points per direction used on the ALE path (exact when the element's path is invariant).
@@ -180,6 +187,9 @@ class SolidElement {
   double a_, b_;
   Material material_;
   ElementOptions options_;
+  struct UnitInertia;  // the inertia tables of unit length, integrated at the first use (shared by copies)
+  static std::shared_ptr<UnitInertia> MakeUnitInertia();
+  std::shared_ptr<UnitInertia> unit_inertia_;
 };
 
 }  // namespace ale

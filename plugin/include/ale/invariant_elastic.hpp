@@ -62,7 +62,9 @@ class InvariantElastic {
 
   /// F^e = ∂U/∂q_e (96 rows, q-layout). With e_dot non-null and beta ≠ 0 the Kelvin–Voigt stress
   /// S = C:(E + βĖ) is used; otherwise the purely elastic one. No heap allocation.
-  void CalcForce(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f) const;
+  /// `energy` (may be null): U(e), from the same Gram matrix and stress as the force without
+  /// damping (equal to CalcEnergy(e) bit for bit, 528 multiply-adds more), computed apart with it.
+  void CalcForce(const Mat3x32& e, const Mat3x32* e_dot, double beta, Vec96* f, double* energy = nullptr) const;
 
   /// F^e, K = ∂F^e/∂q_e and (if R non-null) R = ∂F^e/∂q̇_e; R is zero when damping is off
   /// (e_dot null or beta = 0). K is exactly symmetric without damping, R always. f or K may be

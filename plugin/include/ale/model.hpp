@@ -249,6 +249,12 @@ class Model : public DaeSystem {
   std::vector<std::vector<ElementRef>> colors_;  // element groups without a common coordinate
   std::vector<ElementRef> serial_order_;         // the order of one thread (BuildPattern)
   std::vector<double> element_scale2_;           // per slot_index: squared force norms of the last Evaluate
+  // The strain energies of the fixed-length elements formed with the forces of the last Evaluate
+  // without a matrix (per slot_index, NaN where not formed), at the coordinates strain_q_: a
+  // history row's CalcEnergies at the converged state (the Newton loop's last residual) reuses them.
+  std::vector<double> element_strain_;
+  Eigen::VectorXd strain_q_;
+  bool strain_cached_ = false;
 };
 
 }  // namespace ale
