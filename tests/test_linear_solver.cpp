@@ -443,36 +443,30 @@ TEST(DenseBlock, SignedCholeskyFactorsIndefiniteBlocksAndIsTheCholeskyOnDefinite
     Eigen::MatrixXd F = M;
     std::vector<double> sign(n);
     int negative = -1;
-    ASSERT_TRUE(ale::detail::dense::SignedCholesky(n, F.data(), n, sign.data(), false, &negative)) << n;
+    ASSERT_TRUE(ale::detail::dense::SignedCholesky(n, F.data(), n, sign.data(), &negative)) << n;
     const Eigen::MatrixXd C = F.triangularView<Eigen::Lower>();
     const Eigen::VectorXd S = Eigen::Map<const Eigen::VectorXd>(sign.data(), n);
     EXPECT_LT((C * S.asDiagonal() * C.transpose() - M).norm() / M.norm(), 1e-13) << n;  // n ε, modest growth
     const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues();
     EXPECT_EQ(negative, (ev.array() < 0.0).count()) << n;
     EXPECT_EQ(negative, (S.array() < 0.0).count()) << n;
-    // Definite: the Cholesky factor (Eigen's LLT to round-off), bit for bit the same as
-    // dense::Cholesky's.
+    // Definite: no negative sign, and the Cholesky factor (Eigen's LLT to round-off).
     Eigen::MatrixXd P = A * A.transpose() + Eigen::MatrixXd::Identity(n, n);
-    Eigen::MatrixXd F1 = P, F2 = P;
-    ASSERT_TRUE(ale::detail::dense::SignedCholesky(n, F1.data(), n, sign.data(), false, &negative));
+    Eigen::MatrixXd F1 = P;
+    ASSERT_TRUE(ale::detail::dense::SignedCholesky(n, F1.data(), n, sign.data(), &negative));
     EXPECT_EQ(negative, 0);
-    ASSERT_TRUE(ale::detail::dense::Cholesky(n, F2.data(), n));
-    const Eigen::MatrixXd C1 = F1.triangularView<Eigen::Lower>(), C2 = F2.triangularView<Eigen::Lower>();
-    EXPECT_EQ((C1 - C2).lpNorm<Eigen::Infinity>(), 0.0);
+    const Eigen::MatrixXd C1 = F1.triangularView<Eigen::Lower>();
     const Eigen::MatrixXd L = P.llt().matrixL();
     EXPECT_LT((C1 - L).lpNorm<Eigen::Infinity>() / L.lpNorm<Eigen::Infinity>(), 1e-14) << n;
-    // With `definite` a negative pivot is refused.
-    Eigen::MatrixXd F3 = M;
-    EXPECT_FALSE(ale::detail::dense::SignedCholesky(n, F3.data(), n, sign.data(), true, &negative));
   }
   // A zero pivot, and a pivot so small that the factor would grow beyond kMaxGrowth: refused.
   Eigen::Matrix2d Z;
   Z << 0.0, 1.0, 1.0, 0.0;
   std::vector<double> sign(2);
   int negative = 0;
-  EXPECT_FALSE(ale::detail::dense::SignedCholesky(2, Z.data(), 2, sign.data(), false, &negative));
+  EXPECT_FALSE(ale::detail::dense::SignedCholesky(2, Z.data(), 2, sign.data(), &negative));
   Z << 1e-8, 1.0, 1.0, 1.0;  // C(1, 0)² = 1e8 > 1e6 × max diagonal
-  EXPECT_FALSE(ale::detail::dense::SignedCholesky(2, Z.data(), 2, sign.data(), false, &negative));
+  EXPECT_FALSE(ale::detail::dense::SignedCholesky(2, Z.data(), 2, sign.data(), &negative));
 }
 
 TEST(BlockLU, LevelsAreTheNodeLayersOfABeam) {

@@ -290,7 +290,7 @@ bool BlockTridiagonalLU::FactorizeSymmetric(int k, int scratch) {
   Eigen::MatrixXd& copy = copy_[scratch];
   copy = S;
   int negative = 0;
-  if (dense::SignedCholesky(n, S.data(), n, sign_[k].data(), false, &negative)) {
+  if (dense::SignedCholesky(n, S.data(), n, sign_[k].data(), &negative)) {
     chol_[k] = negative ? kSigned : kCholesky;
     return true;
   }
@@ -342,7 +342,7 @@ bool BlockTridiagonalLU::Factorize(const SparseMatrix& A, int threads, bool symm
     // Cholesky level: it gets a third of the chain, so that two threads finish together. The
     // choice depends on the values only, never on the thread count.
     const bool s0 = hint_symmetric_ || raw_symmetric_[0], s1 = hint_symmetric_ || raw_symmetric_[K - 1];
-    mid_ = s0 == s1 ? K / 2 : s0 ? (2 * (K - 1) + 1) / 3 : (K - 1 + 1) / 3;
+    mid_ = s0 == s1 ? K / 2 : s0 ? (2 * (K - 1) + 1) / 3 : K / 3;
   }
   const bool two = threads > 1 && mid_ > 0 && mid_ < K - 1;
   bool ok_top = true, ok_bottom = true;

@@ -107,14 +107,14 @@ inline void TrsmRight(int m, int n, const double* T, long ldt, bool lower_t, boo
 
 // In-place symmetric factorisation A = C S Cᵀ of the lower triangle of A (n × n): C lower
 // triangular with a positive diagonal, S = diag(sign) with entries ±1 (LDLᵀ without pivoting,
-// D = S diag(C)², for a symmetric block that may be indefinite; a Cholesky when every sign is
-// +1, with the same arithmetic). The strict upper triangle receives S Cᵀ (A(j, i) = sign_j C(i, j)),
+// D = S diag(C)², for a symmetric block that may be indefinite; the Cholesky when every sign
+// is +1). The strict upper triangle receives S Cᵀ (A(j, i) = sign_j C(i, j)),
 // which the updates read. Without pivoting the factors can grow on an indefinite block: false
 // on a pivot |d_j| below 1e-13 of the largest diagonal entry, on a column of C with
-// C(i, j)² > kMaxGrowth × that entry (on a definite block C(i, j)² ≤ A(i, i): never), or, with
-// `definite`, on a pivot that is not positive. *negative: the number of −1 signs.
+// C(i, j)² > kMaxGrowth × that entry (on a definite block C(i, j)² ≤ A(i, i): never).
+// *negative: the number of −1 signs.
 constexpr double kMaxGrowth = 1e6;  // |C| |C|ᵀ ≤ n 1e6 max|A_ii|: a backward error ≲ 1e-8 |A|
-inline bool SignedCholesky(int n, double* A, long lda, double* sign, bool definite, int* negative) {
+inline bool SignedCholesky(int n, double* A, long lda, double* sign, int* negative) {
   double scale = 0.0;
   for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(A[i + i * lda]));
   *negative = 0;
@@ -126,7 +126,7 @@ inline bool SignedCholesky(int n, double* A, long lda, double* sign, bool defini
       const int j = j0 + jj;
       double* cj = A + j * lda;
       const double p = cj[j];
-      if (!(std::abs(p) > 1e-13 * scale) || (definite && !(p > 0.0))) return false;
+      if (!(std::abs(p) > 1e-13 * scale)) return false;
       const double s = p > 0.0 ? 1.0 : -1.0;
       if (s < 0.0) ++*negative;
       const double d = std::sqrt(std::abs(p)), r = s / d;  // C(i, j) = A(i, j) / (s_j C(j, j))
@@ -148,14 +148,6 @@ inline bool SignedCholesky(int n, double* A, long lda, double* sign, bool defini
     }
   }
   return true;
-}
-
-// In-place Cholesky A = C Cᵀ of the lower triangle of A (n × n); the strict upper triangle is
-// overwritten with Cᵀ. False unless every pivot exceeds 1e-13 of the largest diagonal entry.
-inline bool Cholesky(int n, double* A, long lda) {
-  double sign[kMaxSize];
-  int negative = 0;
-  return SignedCholesky(n, A, lda, sign, true, &negative);
 }
 
 // In-place LU with partial pivoting, P A = L U (L unit lower, U upper, LAPACK row interchanges:

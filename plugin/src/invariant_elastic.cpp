@@ -368,15 +368,17 @@ void Stage1(const double* K, const double* eh, int g0, double* yb, double* Y) {
 
 // X[:, 3d+j] = Σ_e w(j,e) Ŷ[p(d,e)][:]   (X 96 x 96 column-major, w 3 x 32 column-major),
 // rows L·v0 .. L·(v0+N)−1 of the three columns 3d .. 3d+2 (3N accumulators + 3 broadcasts + 1
-// load); Y is the slab of rows 24·g0 ..
-template <int L, int R, int N>
-inline void Stage2Chunk(const Tables& t, const double* Y, int g0, const double* w, int d, int v0, double* X) {
+// load). Ŷ's row p(d,e) starts at Y + p·ld + shift: a slab of Ŷ (ld = 24·kSlabGroups, shift
+// −24·g0 for its first row) or a panel's part of it (ld = 3L, shift 0).
+template <int L, int N>
+inline void ChunkAxpy(const Tables& t, const double* Y, long ld, long shift, const double* w, int d, int v0,
+                      double* X) {
   using V = simd::Vec<L>;
   V acc[3][N];
   for (int j = 0; j < 3; ++j)
     for (int v = 0; v < N; ++v) acc[j][v] = Splat<L>(0);
   for (int e = 0; e < 32; ++e) {
-    const double* y = Y + t.pidx[d][e] * (24 * kSlabGroups<R>) + L * v0 - 24 * g0;
+    const double* y = Y + (t.pidx[d][e] * ld + L * v0 + shift);
     V wj[3];
     for (int j = 0; j < 3; ++j) wj[j] = Splat<L>(w[3 * e + j]);
     for (int v = 0; v < N; ++v) {
@@ -390,7 +392,7 @@ inline void Stage2Chunk(const Tables& t, const double* Y, int g0, const double* 
 // Vectors v .. vend − 1 of column group d: chunks of N, the remainder by the next smaller chunk.
 template <int L, int R, int N>
 inline void Stage2Rows(const Tables& t, const double* Y, int g0, const double* w, int d, int v, int vend, double* X) {
-  for (; vend - v >= N; v += N) Stage2Chunk<L, R, N>(t, Y, g0, w, d, v, X);
+  for (; vend - v >= N; v += N) ChunkAxpy<L, N>(t, Y, 24 * kSlabGroups<R>, -24 * g0, w, d, v, X);
   if constexpr (N > 1)
     if (v < vend) Stage2Rows<L, R, N - 1>(t, Y, g0, w, d, v, vend, X);
 }
@@ -416,36 +418,19 @@ void Stage2(const double* Y, int g0, const double* w, double* X, bool lower) {
 template <int R>
 constexpr bool kPanels = R < 32;
 
-// Stage 2 of a panel over all 32 partners e: rows v0 .. v0+N−1 (panel vectors) of columns 3d..3d+2.
-template <int L, int N>
-inline void PanelChunk(const Tables& t, const double* yp, const double* w, int d, int v0, double* X) {
-  using V = simd::Vec<L>;
-  V acc[3][N];
-  for (int j = 0; j < 3; ++j)
-    for (int v = 0; v < N; ++v) acc[j][v] = Splat<L>(0);
-  for (int e = 0; e < 32; ++e) {
-    const double* y = yp + t.pidx[d][e] * (3 * L) + L * v0;
-    V wj[3];
-    for (int j = 0; j < 3; ++j) wj[j] = Splat<L>(w[3 * e + j]);
-    for (int v = 0; v < N; ++v) {
-      const V yv = Load<L>(y + L * v);
-      for (int j = 0; j < 3; ++j) acc[j][v] += wj[j] * yv;
-    }
-  }
-  for (int j = 0; j < 3; ++j)
-    for (int v = 0; v < N; ++v) Store<L>(X + (3 * d + j) * 96 + L * (v0 + v), acc[j][v]);
-}
+// Stage 2 of a panel over all 32 partners: the panel's 3 vectors of each column group d (from
+// the diagonal tile on with `lower`).
 template <int L>
 inline void PanelStage2(const Tables& t, const double* yp, const double* w, int P, double* X, bool lower) {
   const int dend = lower ? std::min(32, L * (P + 1)) : 32;  // 3d < 3L(P+1)
   for (int d = 0; d < dend; ++d) {
     const int v0 = lower ? std::max(0, (3 * d) / L - 3 * P) : 0;
     if (v0 == 0)
-      PanelChunk<L, 3>(t, yp, w, d, 0, X);
+      ChunkAxpy<L, 3>(t, yp, 3 * L, 0, w, d, 0, X);
     else if (v0 == 1)
-      PanelChunk<L, 2>(t, yp, w, d, 1, X);
+      ChunkAxpy<L, 2>(t, yp, 3 * L, 0, w, d, 1, X);
     else
-      PanelChunk<L, 1>(t, yp, w, d, 2, X);
+      ChunkAxpy<L, 1>(t, yp, 3 * L, 0, w, d, 2, X);
   }
 }
 // T̂(e, wK) into Xk (lower tiles with lowerK) and, if Xr, T̂(e, wR) into Xr (lower tiles); yb: 3L x 80

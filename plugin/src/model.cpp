@@ -505,7 +505,11 @@ void Model::Evaluate(double t, const Eigen::VectorXd& qu, const Eigen::VectorXd&
         b.element.CalcElasticForceAndTangent(*tab, ee, &ve, &f, &K, damped ? &Rv : nullptr,
                                              mixed_tangent_ ? &de : nullptr);
       } else {
-        b.element.CalcElasticForce(*tab, ee, &ve, &f, &element_strain_[ref.slot_index]);
+        // the energy with the force only without damping (with it the kernel would form the
+        // elastic Gram matrix and stress apart, on every residual: CalcEnergies does that instead)
+        double& U = element_strain_[ref.slot_index];
+        U = std::numeric_limits<double>::quiet_NaN();
+        b.element.CalcElasticForce(*tab, ee, &ve, &f, damped ? nullptr : &U);
       }
       const Mat32& Mc = tab->compact_mass();
       const Mat3x32 mv = ae + alpha * ve;
